@@ -1,160 +1,206 @@
-"""Drained biaxial compression in 2D (seed 2): discs (spheres confined to the x-y plane).
+"""Drained biaxial compression (seed 2): 2D discs or disc clumps, and a 3D variant (sigma_2 = sigma_3).
 
-Run: ``yade -n -x -j1 yade_cases/biaxial.py`` with the parameters below at their defaults or from a
-table line (``YADE_BATCH=table:LINE``). First version: free spheres (the clump control); clumps of
-the template library come with the sample-preparation module.
+Run: ``yade -n -x -j1 yade_cases/biaxial.py [RUN_DIR]`` with the parameters below at their
+defaults or from a table line (``YADE_BATCH=table:LINE``; the run folder is then
+``$RUNS_ROOT/<table>/<description>``).
 
-Set-up (SPEC section 5): a box of height:width 2:1 with four rigid walls, spheres with three
-degrees of freedom (x, y, rotation about z), frictionless walls, no gravity. Stage 1, isotropic consolidation without
-friction: every wall servo-held at sigma_3 until the stresses are within 1 % and the unbalanced
-force ratio below 0.01. Stage 2: friction mu, the top wall moves down at a constant axial strain
-rate, the right wall keeps sigma_3 (servo), to the axial strain asked. Stresses are wall forces
-over wall length times the thickness t = d50 (compression positive). Outputs in the run folder:
-``params.json``, ``history.csv``, snapshots ``snap_XXX.npz`` at equal strain increments,
-``summary.json`` (peak and critical-state friction angles, dilation angle) and
-``provenance.json``.
+Set-up (SPEC section 5): a box of height:width 2:1 (axial axis y; in 3D also depth = width),
+rigid frictionless walls (``Wall``), no gravity. 2D: particles in the x-y plane with three
+degrees of freedom, stresses = wall force / (wall length x thickness t = d50). Particles: the
+templates (``spheres`` or clump-library files, :mod:`yade_cases.sample`), equivalent diameters
+uniform in d50 (1 +- spread).
+
+1. Preparation (cached, :func:`yade_cases.sample.cached`): a seeded lattice cloud, every wall
+   servo-held at sigma_3 with the preparation friction (``state``: ``dense`` -> 0, ``loose`` -> mu)
+   until each stress is within 1 % of sigma_3 and the unbalanced force ratio below 0.01.
+2. Shearing: friction mu; the top wall moves down at the axial strain rate of the inertial number
+   asked, I = rate d50 sqrt(rho / sigma_3); the lateral walls (x, and z in 3D) keep sigma_3 by the
+   servo of :func:`yade_cases.scene.servo_velocity`, to the axial strain asked.
+
+Contact stiffness: E = young_over_sigma x sigma_3 (mean overlap / d about 1 / young_over_sigma;
+the summary reports it). Time step: :func:`yade_cases.scene.time_step` with the safety factor
+``safety``. Guards: :func:`yade_cases.scene.guard` at every history row.
+Outputs (:class:`yade_cases.scene.Run`): ``params.json``, ``history.csv``, ``snap_XXX.npz`` and
+``snap_XXX.yade.gz`` at equal strain increments, ``summary.json``, ``provenance.json``.
 """
-import json
 import math
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 from yade import O, utils
 from yade.wrapper import PyRunner
 
-from shapes import records
-from yade_cases import scene
+from yade_cases import sample, scene, strength
 
-P = scene.parameters(n=400, sigma3=100e3, mu=0.5, young_over_sigma=1000.0, d50=1e-3, seed=1, strain=0.3,
-                     rate=0.5, damping=0.2, snapshots=10, history_every=200)
+P = scene.parameters(n=400, dim=2, templates="spheres", d50=1e-3, spread=0.2, sigma3=100e3, mu=0.5, state="dense",
+                     young_over_sigma=1000.0, density=2650.0, inertial=1e-3, strain=0.3, damping=0.2,
+                     safety=scene.SAFETY, servo_gain=0.5, servo_integral=0.01, snapshots=10, history_every=200, seed=1, crosscheck=0)
 out = scene.run_dir(P) if len(sys.argv) < 2 else Path(sys.argv[1])
-r0, t_thick = P["d50"] / 2, P["d50"]
-rng = np.random.default_rng(int(P["seed"]))
-
-O.reset()
-young = P["young_over_sigma"] * P["sigma3"]  # mean overlap / d ~ 2 sigma / E < 0.5 % at sigma_3
-mat = scene.material(young, friction=0.0, density=2650.0)
-wall_mat = scene.material(young, friction=0.0, density=2650.0)  # frictionless walls, as in the laboratory
-cols = int(math.ceil(math.sqrt(P["n"] / 2)))
-rows = int(math.ceil(P["n"] / cols))
-s = 2.5 * r0
-ids = []
-for k in range(int(P["n"])):
-    i, j = k % cols, k // cols
-    b = O.bodies.append(utils.sphere(((i + 1) * s, (j + 1) * s, 0), r0 * rng.uniform(0.8, 1.2), material=mat))
-    O.bodies[b].state.blockedDOFs = "zXY"
-    ids.append(b)
-W0, H0 = (cols + 1) * s, (rows + 1) * s
-walls = {"left": O.bodies.append(utils.wall(0.0, axis=0, sense=1, material=wall_mat)),
-         "right": O.bodies.append(utils.wall(W0, axis=0, sense=-1, material=wall_mat)),
-         "bottom": O.bodies.append(utils.wall(0.0, axis=1, sense=1, material=wall_mat)),
-         "top": O.bodies.append(utils.wall(H0, axis=1, sense=-1, material=wall_mat))}
-O.dt = 0.5 * utils.PWaveTimeStep()
+DIM, D50 = int(P["dim"]), P["d50"]
+THICK = D50  # 2D: disc thickness (stress = force / (length x THICK))
+AXIAL, LATERAL = 1, (0,) if DIM == 2 else (0, 2)
+AXES = (0, 1) if DIM == 2 else (0, 1, 2)
+YOUNG = P["young_over_sigma"] * P["sigma3"]
+MU_PREP = {"dense": 0.0, "loose": P["mu"]}.get(P["state"])
+if MU_PREP is None:
+    raise SystemExit(f"state={P['state']!r}: use 'dense' (compaction without friction) or 'loose' (with mu)")
+run = scene.Run("biaxial", P, out)
 
 
-def size():
-    return (O.bodies[walls["right"]].state.pos[0] - O.bodies[walls["left"]].state.pos[0],
-            O.bodies[walls["top"]].state.pos[1] - O.bodies[walls["bottom"]].state.pos[1])
+def extent(ax):
+    """Distance between the two walls normal to axis ``ax`` (m); 2D depth is the thickness."""
+    if DIM == 2 and ax == 2:
+        return THICK
+    return O.bodies[W["hi"][ax]].state.pos[ax] - O.bodies[W["lo"][ax]].state.pos[ax]
 
 
-def stresses():
-    w, h = size()
-    return abs(O.forces.f(walls["right"])[0]) / (h * t_thick), abs(O.forces.f(walls["top"])[1]) / (w * t_thick)
+def area(ax):
+    return math.prod(extent(a) for a in range(3) if a != ax)
 
 
-def servo(wall, axis, sign, stress, target):
-    """Move a wall toward the target stress: the step that would close the gap on a stiffness of
-    one contact per particle diameter of wall length, times 0.8 (an under-relaxation that keeps
-    sigma_3 within 1 % on the tiny test), with a speed cap."""
-    kn = young * r0
-    length = size()[1 - axis]
-    dx = 0.8 * (stress - target) * length * t_thick / (kn * length / P["d50"])
-    v_max = 1e-3 * r0 / O.dt  # at most a thousandth of a radius per step
-    v = float(np.clip(dx / O.dt, -v_max, v_max))
+def stress(ax):
+    """Compressive stress on the upper wall normal to ``ax`` (Pa)."""
+    return O.forces.f(W["hi"][ax])[ax] / area(ax)
+
+
+def volume():
+    return math.prod(extent(a) for a in range(3))
+
+
+SERVO = {}  # integral terms per axis (in run.state once shearing starts, so that a restart keeps them)
+
+
+def move(ax, target, v_max):
+    """Servo the upper wall normal to ``ax`` toward ``target`` stress."""
+    v = scene.servo_velocity(stress(ax) * area(ax), target * area(ax), scene.contact_stiffness(W["hi"][ax]),
+                             P["servo_gain"], v_max, SERVO.setdefault(str(ax), {}), P["servo_integral"])
     vel = [0.0, 0.0, 0.0]
-    vel[axis] = sign * v
-    O.bodies[wall].state.vel = vel
+    vel[ax] = v
+    O.bodies[W["hi"][ax]].state.vel = vel
 
 
-def set_particle_friction(mu):
-    """Friction mu between particles, existing contacts included; the walls stay frictionless
-    (the contact friction is the smaller of the two materials')."""
-    O.materials[mat].frictionAngle = math.atan(mu)
-    for i in O.interactions:
-        if i.isReal and i.id1 in ids_set and i.id2 in ids_set:
-            i.phys.tangensOfFrictionAngle = mu
+def build():
+    """Cloud, walls, time step, and isotropic compaction at sigma_3 with the preparation friction."""
+    global W
+    O.reset()
+    rng = np.random.default_rng(int(P["seed"]))
+    templates = sample.load_templates(P["templates"], DIM)
+    mat = scene.material(YOUNG, friction=MU_PREP, density=P["density"])
+    wall_mat = scene.material(YOUNG, friction=0.0, density=P["density"])
+    counts = (None, 2 * math.ceil(math.sqrt(P["n"] / 2))) if DIM == 2 else (None, None, None)
+    if DIM == 3:
+        side = math.ceil((P["n"] / 2) ** (1 / 3))
+        counts = (side, None, side)
+    particles, hi = sample.cloud(int(P["n"]), templates, D50, P["spread"], counts, rng, DIM)
+    ids, worst = [], 0.0
+    for k, d, c, rot in particles:
+        pid, checks = sample.insert(templates[k], d, c, rot, mat, P["density"], DIM, THICK)
+        ids.append(pid)
+        worst = max(worst, checks["centroid_offset"] / d) if checks else worst
+    W = {"lo": {}, "hi": {}}
+    for ax in AXES:
+        W["lo"][ax] = O.bodies.append(utils.wall(0.0, axis=ax, sense=1, material=wall_mat))
+        W["hi"][ax] = O.bodies.append(utils.wall(float(hi[ax]), axis=ax, sense=-1, material=wall_mat))
+    O.dt = scene.time_step(P["safety"])
+    O.engines = scene.engines(damping=P["damping"], walls=True, after=[PyRunner(command="compact()", iterPeriod=1)])
+    O.run(100_000_000, True)
+    return {"mat": mat, "ids": ids, "walls": W, "dt": O.dt, "solid_volume": sample.solid_volume(templates, particles, DIM, THICK),
+            "templates": [t["name"] for t in templates], "template_paths": [t["path"] for t in templates if t["path"]],
+            "worst_centroid_offset_over_d": worst, "prep_iterations": O.iter}
 
 
-state = {"stage": "consolidation", "eps1_next": 0.0, "snap": 0, "t0": time.time(), "rows": []}
+def compact():
+    v_max = 1e-3 * D50 / O.dt
+    for ax in AXES:
+        move(ax, P["sigma3"], v_max)
+    if O.iter % 100 == 0:
+        err = max(abs(stress(ax) / P["sigma3"] - 1) for ax in AXES)
+        if O.iter > 1000 and err < 0.01 and utils.unbalancedForce() < 0.01:
+            O.pause()
+        elif O.iter % 5000 == 0:
+            print(f"[biaxial {P['description']}] preparation: iter {O.iter}, stress error {err:.3f}, "
+                  f"unbalanced {utils.unbalancedForce():.3g}", flush=True)
+
+
+def _walls(meta):
+    return {side: {int(a): i for a, i in meta["walls"][side].items()} for side in ("lo", "hi")}
+
+
+if run.resumed:
+    W = _walls(run.state["sample"])
+else:
+    key = {k: P[k] for k in ("n", "dim", "d50", "spread", "sigma3", "state", "young_over_sigma", "density",
+                             "damping", "safety", "servo_gain", "servo_integral", "seed", "mu")}
+    key["templates"] = [t["hash"] for t in sample.load_templates(P["templates"], DIM)]
+    meta = sample.cached("biaxial", key, build)
+    W = _walls(meta)
+    scene.set_friction(meta["mat"], P["mu"])
+    run.state.update(sample=meta, ref={str(a): extent(a) for a in range(3)}, it0=O.iter, eps1_next=0.0,
+                     porosity0=1 - meta["solid_volume"] / volume(), servo={})
+SERVO = run.state["servo"]
+IDS = set(run.state["sample"]["ids"])
+REF = {int(a): v for a, v in run.state["ref"].items()}
+RATE = P["inertial"] * math.sqrt(P["sigma3"] / P["density"]) / D50  # axial strain rate (1/s)
+O.bodies[W["hi"][AXIAL]].state.vel = tuple(-RATE * REF[AXIAL] if a == AXIAL else 0.0 for a in range(3))
+
+
+def strains():
+    return {a: (REF[a] - extent(a)) / REF[a] for a in range(3)}
+
+
+WALL_IDS = set(W["lo"].values()) | set(W["hi"].values())
+
+
+def record():
+    e = strains()
+    s1, s3 = stress(AXIAL), stress(0)
+    lw = -scene.love_weber(volume(), branch="centroid")
+    row = {"eps1": e[AXIAL], "eps3": e[0], "eps2": e[2] if DIM == 3 else 0.0, "eps_v": sum(e[a] for a in AXES),
+           "sigma1": s1, "sigma3": s3, "sigma2": stress(2) if DIM == 3 else float("nan"),
+           "stress_ratio": (s1 - s3) / (s1 + s3), "sxx": lw[0, 0], "syy": lw[1, 1], "szz": lw[2, 2], "sxy": lw[0, 1],
+           "volume": volume(), "porosity": 1 - run.state["sample"]["solid_volume"] / volume(),
+           "coordination": scene.coordination(len(IDS)), "unbalanced": utils.unbalancedForce(),
+           "inertial_number": RATE * D50 * math.sqrt(P["density"] / (0.5 * (s1 + s3))),
+           "kinetic_energy": utils.kineticEnergy()}
+    if P.get("crosscheck"):
+        row["getstress_error"] = float(np.max(np.abs(scene.love_weber(volume(), branch="body")
+                                                     - np.array(utils.getStress(volume()))))) / P["sigma3"]
+    run.record(row, "shear", e[AXIAL], P["strain"], row["stress_ratio"])
+    return row
 
 
 def control():
-    sxx, syy = stresses()
-    if state["stage"] == "consolidation":
-        servo(walls["right"], 0, 1, sxx, P["sigma3"])
-        servo(walls["top"], 1, 1, syy, P["sigma3"])
-        if (O.iter > 2000 and max(abs(sxx), abs(syy)) > 0 and abs(sxx / P["sigma3"] - 1) < 0.01
-                and abs(syy / P["sigma3"] - 1) < 0.01 and utils.unbalancedForce() < 0.01):
-            set_particle_friction(P["mu"])
-            state.update(stage="shear", W=size()[0], H=size()[1], it0=O.iter)
-            O.bodies[walls["top"]].state.vel = (0, -P["rate"] * state["H"], 0)
-            print(f"[biaxial {P['description']}] consolidated at iter {O.iter}: sigma_xx {sxx:.4g}, sigma_yy {syy:.4g} Pa",
-                  flush=True)
-        return
-    servo(walls["right"], 0, 1, sxx, P["sigma3"])
-    w, h = size()
-    eps1 = (state["H"] - h) / state["H"]
-    if (O.iter - state["it0"]) % int(P["history_every"]) == 0:
-        record(eps1, (state["W"] - w) / state["W"], sxx, syy)
-    if eps1 >= state["eps1_next"]:
-        scene.snapshot(out / f"snap_{state['snap']:03d}.npz", w * h * t_thick, walls=list(walls.values()))
-        state["snap"] += 1
-        state["eps1_next"] += P["strain"] / P["snapshots"]
-    ek = utils.kineticEnergy()
-    if not math.isfinite(ek) or not all(math.isfinite(x) for x in (sxx, syy)):
-        finish(f"stopped: non-finite state at iter {O.iter} (kinetic energy {ek})")
-    elif eps1 >= P["strain"]:
-        record(eps1, (state["W"] - w) / state["W"], sxx, syy)  # the last row is the end state
-        finish("done")
+    v_max = 1e-3 * D50 / O.dt
+    for ax in LATERAL:
+        move(ax, P["sigma3"], v_max)
+    eps1 = strains()[AXIAL]
+    if (O.iter - run.state["it0"]) % int(P["history_every"]) == 0 or eps1 >= P["strain"]:
+        record()
+        lo = [O.bodies[W["lo"][a]].state.pos[a] if a in W["lo"] else 0.0 for a in range(3)]
+        hi = [O.bodies[W["hi"][a]].state.pos[a] if a in W["hi"] else 0.0 for a in range(3)]
+        bad = scene.guard(lo, hi, D50, P["sigma3"], volume())
+        if bad:
+            return run.finish(f"stopped at iteration {O.iter}, axial strain {eps1:.4f}: {bad}", inputs=())
+    if eps1 >= run.state["eps1_next"] - 1e-12:
+        run.state["eps1_next"] += P["strain"] / P["snapshots"]
+        run.snapshot(volume(), walls=sorted(WALL_IDS))
+    if eps1 >= P["strain"]:
+        finish()
 
 
-def record(eps1, eps3, sxx, syy):
-    n_c = sum(1 for i in O.interactions if i.isReal and i.id1 in ids_set and i.id2 in ids_set)
-    p = 0.5 * (sxx + syy)
-    row = {"eps1": eps1, "eps3": eps3, "eps_v": eps1 + eps3, "sigma1": syy, "sigma3": sxx,
-           "stress_ratio": (syy - sxx) / (syy + sxx), "coordination": 2 * n_c / len(ids),
-           "unbalanced": utils.unbalancedForce(), "inertial_number": P["rate"] * P["d50"] * math.sqrt(2650.0 / p),
-           "kinetic_energy": utils.kineticEnergy(), "wall_seconds": time.time() - state["t0"]}
-    state["rows"].append(row)
-    print(f"[biaxial {P['description']}] eps1 {eps1:.4f}  q/p {row['stress_ratio']:.3f}  sigma3 {sxx:.4g} Pa  "
-          f"{row['wall_seconds']:.0f} s", flush=True)
+def finish():
+    rows = run.rows
+    col = lambda k: np.array([r[k] for r in rows], float)  # noqa: E731
+    summary = strength.summarise(col("eps1"), col("stress_ratio"), col("eps_v"), "biaxial")
+    lateral = [col("sigma3")] + ([col("sigma2")] if DIM == 3 else [])
+    summary.update(sigma3_max_error=float(max(np.max(np.abs(s / P["sigma3"] - 1)) for s in lateral)),
+                   mean_overlap_over_d=scene.mean_overlap_over_d(), porosity0=run.state["porosity0"],
+                   inertial_number_max=float(col("inertial_number").max()), dt=O.dt, safety=P["safety"],
+                   sample_cache=run.state["sample"]["cache"], n_particles=len(IDS))
+    run.finish("done", summary, inputs=run.state["sample"]["template_paths"])
 
 
-def finish(status):
-    rows = state["rows"]
-    records.write_csv(out / "history.csv", rows)
-    ratio = np.array([r["stress_ratio"] for r in rows])
-    e1 = np.array([r["eps1"] for r in rows])
-    ev = np.array([r["eps_v"] for r in rows])
-    last = e1 >= 0.8 * e1.max()
-    k = int(np.argmax(ratio))
-    w = max(3, len(e1) // 10)  # dilation rate: least-squares slope of eps_v(eps1) over sliding windows
-    dil = np.array([-np.polyfit(e1[i:i + w], ev[i:i + w], 1)[0] for i in range(len(e1) - w + 1)
-                    if np.ptp(e1[i:i + w]) > 0])
-    summary = {"status": status, "peak_friction_deg": math.degrees(math.asin(ratio[k])), "peak_strain": e1[k],
-               "critical_friction_deg": math.degrees(math.asin(ratio[last].mean())),
-               "critical_window": [float(e1[last].min()), float(e1[last].max())],
-               "dilation_deg": math.degrees(math.asin(np.clip(dil.max() / (2 + dil.max()), -1, 1))),
-               "sigma3_max_error": float(np.max(np.abs(np.array([r["sigma3"] for r in rows]) / P["sigma3"] - 1)))}
-    records.write_json(out / "summary.json", summary)
-    records.write_json(out / "provenance.json", records.provenance([], P))
-    O.pause()
-
-
-ids_set = set(ids)
-records.write_json(out / "params.json", P)
-O.engines = scene.engines(damping=P["damping"], extra=[PyRunner(command="control()", iterPeriod=1)], walls=True)
-O.run(50_000_000, True)  # control() pauses the scene when the test is done or stopped
-print(json.dumps(json.loads((out / "summary.json").read_text())), flush=True)
+O.engines = scene.engines(damping=P["damping"], walls=True, after=[PyRunner(command="control()", iterPeriod=1)])
+O.run(500_000_000, True)  # control() pauses the scene when the test is done or stopped
+sys.exit(run.exit_code)

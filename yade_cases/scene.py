@@ -35,14 +35,20 @@ is ``fn n + fs`` (YADE's ``normalForce + shearForce``; body 1 gets the opposite)
 """
 from __future__ import annotations
 
+import csv
 import io
+import json
+import math
 import os
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
 from yade import O, utils
 from yade.minieigenHP import Vector3
-from yade.wrapper import (Bo1_Sphere_Aabb, Bo1_Wall_Aabb, Box, Facet, ForceResetter, FrictMat, Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom,
+from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, Bo1_Wall_Aabb, Box, Facet, ForceResetter, FrictMat,
+                          Ig2_Box_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom,
                           InsertionSortCollider, InteractionLoop, Ip2_FrictMat_FrictMat_FrictPhys,
                           Law2_ScGeom_FrictPhys_CundallStrack, NewtonIntegrator, Sphere, Wall)
 
@@ -77,16 +83,21 @@ def material(young: float, friction: float, density: float, poisson: float = 0.5
                                        density=density))
 
 
-def engines(damping: float = 0.0, gravity=(0.0, 0.0, 0.0), extra=(), walls: bool = False) -> list:
-    """The engine list: contact detection (sphere-sphere, and sphere-wall when ``walls``), the
-    linear law, ``extra`` engines, then integration."""
+def engines(damping: float = 0.0, gravity=(0.0, 0.0, 0.0), extra=(), walls: bool = False, boxes: bool = False,
+            after=()) -> list:
+    """The engine list: contact detection (sphere-sphere, sphere-wall when ``walls``, sphere-box
+    when ``boxes``), the linear law, ``extra`` engines, integration, then ``after`` (a controller
+    there sees this step's forces and can save the scene between two steps)."""
     bounds, geoms = [Bo1_Sphere_Aabb()], [Ig2_Sphere_Sphere_ScGeom()]
     if walls:
         bounds.append(Bo1_Wall_Aabb())
         geoms.append(Ig2_Wall_Sphere_ScGeom())
+    if boxes:
+        bounds.append(Bo1_Box_Aabb())
+        geoms.append(Ig2_Box_Sphere_ScGeom())
     return [ForceResetter(), InsertionSortCollider(bounds),
             InteractionLoop(geoms, [Ip2_FrictMat_FrictMat_FrictPhys()], [Law2_ScGeom_FrictPhys_CundallStrack()]),
-            *extra, NewtonIntegrator(damping=damping, gravity=gravity)]
+            *extra, NewtonIntegrator(damping=damping, gravity=gravity), *after]
 
 
 #: Grid cells across a clump for YADE's own integration (it only sets the body frame here).
@@ -212,3 +223,262 @@ def snapshot(path, volume: float, walls=()):
              wall_contact_particle=np.array(wcp, int), wall_contact_point=arr(wcpt, (-1, 3)),
              wall_contact_force=arr(wcf, (-1, 3)), wall_contact_branch=arr(wcb, (-1, 3)))
     return records.write_bytes(path, buf.getvalue())
+
+
+# --- contact friction, time step, servo -------------------------------------------------------
+
+def set_friction(mat: int, mu: float) -> None:
+    """Set material ``mat``'s friction coefficient to ``mu``, existing contacts included: every real
+    interaction gets the smaller of its two bodies' material friction (the rule of
+    ``Ip2_FrictMat_FrictMat_FrictPhys``), so frictionless walls stay frictionless."""
+    O.materials[mat].frictionAngle = math.atan(mu)
+    for i in O.interactions:
+        if i.isReal:
+            i.phys.tangensOfFrictionAngle = min(math.tan(O.bodies[i.id1].material.frictionAngle),
+                                                math.tan(O.bodies[i.id2].material.frictionAngle))
+
+
+#: Time-step safety factor on the stiffness estimate of :func:`time_step`.
+SAFETY = 0.3
+
+
+def particles() -> dict[int, list]:
+    """Particle id (clump or free sphere) -> its member spheres (bodies)."""
+    out: dict[int, list] = {}
+    for b in O.bodies:
+        if b is not None and isinstance(b.shape, Sphere):
+            out.setdefault(b.clumpId if b.isClumpMember else b.id, []).append(b)
+    return out
+
+
+def time_step(safety: float = SAFETY) -> float:
+    """Stable time step from a stiffness estimate (s).
+
+    Each particle (mass m, smallest principal inertia I, members of largest radius r_max, reach
+    rho = largest centre distance + radius from its centroid) gets one contact of the stiffest
+    kind this law makes on it, k = 2 E r_max, and dt_p = min(sqrt(m / k), sqrt(I / (k rho^2)))
+    (translation and rotation). Returns ``safety * min_p dt_p``; the critical step of a particle
+    with z such contacts is 2 dt_p / sqrt(z), so the default 0.3 allows z up to 44.
+    """
+    dt = math.inf
+    for pid, members in particles().items():
+        st = O.bodies[pid].state
+        k = 2 * max(b.material.young * b.shape.radius for b in members)
+        reach = max(np.linalg.norm(np.array(_vec(b.state.pos)) - _vec(st.pos)) + b.shape.radius for b in members)
+        dt = min(dt, math.sqrt(st.mass / k), math.sqrt(min(_vec(st.inertia)) / (k * reach ** 2)))
+    if not math.isfinite(dt):
+        raise RuntimeError("time_step: the scene has no particles")
+    return safety * dt
+
+
+def contact_stiffness(body: int) -> float:
+    """Sum of the normal stiffnesses of the real contacts on ``body`` (N/m)."""
+    return float(sum(i.phys.kn for i in O.interactions.withBody(body) if i.isReal))
+
+
+def servo_velocity(force: float, target: float, stiffness: float, gain: float, v_max: float,
+                   memory: dict, integral_gain: float = 0.0) -> float:
+    """Velocity of a stress-controlled wall, positive away from the sample (m/s): a PI controller.
+
+    The gap error is e = (force - target) / stiffness (the wall displacement that would close the
+    force error on its present contact stiffness, N/m); the wall moves by ``gain * e`` per step
+    plus the integral term ``integral_gain * sum(e)``, which removes the steady lag of a
+    proportional servo behind a sample that keeps dilating or contracting. ``memory`` (a dict,
+    kept by the caller across steps and restarts) holds the integral velocity; both terms are
+    capped at ``v_max``. With no contact the wall approaches at ``v_max``. ``force`` and
+    ``target`` are compressive magnitudes (N).
+    """
+    if stiffness <= 0:
+        return -v_max
+    e = (force - target) / stiffness / O.dt
+    memory["i"] = float(np.clip(memory.get("i", 0.0) + integral_gain * e, -v_max, v_max))
+    return float(np.clip(gain * e + memory["i"], -v_max, v_max))
+
+
+# --- stress ------------------------------------------------------------------------------------
+
+def love_weber(volume: float, branch: str = "centroid") -> np.ndarray:
+    """Average stress of the contacts, (3, 3) (Pa, YADE's sign: tension positive).
+
+    ``branch="body"``: sum over all real interactions of f (x1 - x2) / V with the two bodies'
+    positions, YADE's ``getStress`` definition (walls included, member spheres' own centres).
+    ``branch="centroid"``: the sample's stress: particle contacts with the branch between the
+    particles' centroids (clump centroids) and boundary contacts with the branch from the
+    particle's centroid to the contact point, so that it balances the walls' forces.
+    """
+    parent = {b.id: (b.clumpId if b.isClumpMember else b.id) for b in O.bodies
+              if b is not None and isinstance(b.shape, Sphere)}
+    s = np.zeros((3, 3))
+    for i in O.interactions:
+        if not i.isReal:
+            continue
+        f = np.array(_vec(i.phys.normalForce)) + np.array(_vec(i.phys.shearForce))  # on body 2
+        x1, x2 = (np.array(_vec(O.bodies[k].state.pos)) for k in (i.id1, i.id2))
+        if branch == "centroid":
+            in1, in2 = i.id1 in parent, i.id2 in parent
+            if in1 and in2:
+                x1, x2 = (np.array(_vec(O.bodies[parent[k]].state.pos)) for k in (i.id1, i.id2))
+            elif in2:
+                x1, x2 = np.array(_vec(i.geom.contactPoint)), np.array(_vec(O.bodies[parent[i.id2]].state.pos))
+            else:
+                x1, x2 = np.array(_vec(O.bodies[parent[i.id1]].state.pos)), np.array(_vec(i.geom.contactPoint))
+        s -= np.outer(f, x2 - x1)  # force on 2 along the branch 1 -> 2: compression gives s < 0
+    return s / volume
+
+
+# --- guards ------------------------------------------------------------------------------------
+
+#: Stated limits of a stable run; a run that crosses one stops with a message naming it.
+LIMITS = {"kinetic_energy": 1e-2,  # kinetic energy / (sigma_ref * V); quasi-static runs stay near the
+                                   # affine motion's I^2 (H / d)^2 / 6, about 1e-4; a blow-up grows past any bound
+          "overlap": 0.1,          # largest overlap / radius of the smaller sphere
+          "escape": 1.0}           # a particle's centroid beyond the box by this many d50
+
+
+def guard(box_lo, box_hi, d50: float, sigma_ref: float, volume: float, limits=None) -> str | None:
+    """None if the scene is within :data:`LIMITS`, else a message naming the limit crossed."""
+    lim = {**LIMITS, **(limits or {})}
+    pos = np.array([_vec(O.bodies[p].state.pos) + _vec(O.bodies[p].state.vel) for p in particles()])
+    if not np.isfinite(pos).all():
+        return "non-finite particle position or velocity (NaN or inf)"
+    ek = utils.kineticEnergy()
+    if not math.isfinite(ek) or ek > lim["kinetic_energy"] * sigma_ref * volume:
+        return (f"kinetic energy {ek:.3g} J exceeds the limit kinetic_energy = {lim['kinetic_energy']:g} "
+                f"x sigma x V = {lim['kinetic_energy'] * sigma_ref * volume:.3g} J")
+    worst = 0.0
+    for i in O.interactions:
+        if i.isReal:
+            r = [O.bodies[k].shape.radius for k in (i.id1, i.id2) if isinstance(O.bodies[k].shape, Sphere)]
+            worst = max(worst, i.geom.penetrationDepth / min(r))
+    if worst > lim["overlap"]:
+        return f"overlap {worst:.3g} x radius exceeds the limit overlap = {lim['overlap']:g}"
+    centres = np.array([_vec(O.bodies[p].state.pos) for p in particles()])
+    margin = lim["escape"] * d50
+    out = (centres < np.asarray(box_lo) - margin) | (centres > np.asarray(box_hi) + margin)
+    if out.any():
+        k = int(np.argmax(out.any(axis=1)))
+        return f"particle {list(particles())[k]} left the box (limit escape = {lim['escape']:g} d50 beyond the walls)"
+    return None
+
+
+# --- a test's run folder: history, snapshots, checkpoints, progress, resume, summary -----------
+
+#: Environment variable that makes a run exit after its N-th checkpoint, as if it were killed
+#: (the resume test uses it).
+INTERRUPT = "YADE_CASES_INTERRUPT_AFTER"
+
+
+class Run:
+    """The run folder of one test, and what the controller must keep across a restart.
+
+    Files: ``params.json``; ``history.csv`` (one row per :meth:`record`); at each
+    :meth:`snapshot` ``snap_XXX.npz`` (plain arrays, :func:`snapshot`) and ``snap_XXX.yade.gz``
+    (the YADE state) and ``checkpoint.json`` (the controller's ``state`` dict and the history
+    length at that moment); at the end ``summary.json`` and ``provenance.json``.
+
+    A run whose folder holds a checkpoint resumes from it (the parameters must equal those in
+    ``params.json``); a run whose ``summary.json`` says ``done`` exits at once.
+    ``stage``/``strain``/``target`` feed the progress line printed every ``every`` seconds.
+    """
+
+    def __init__(self, name: str, params: dict, out, every: float = 5.0):
+        self.name, self.P, self.out, self.every = name, params, Path(out), every
+        self.state: dict = {"snap": 0}
+        self.rows: list[dict] = []
+        self.t0, self.last_print, self.exit_code = time.time(), 0.0, 0
+        self.resumed = False
+        summary, ckpt, saved = self.out / "summary.json", self.out / "checkpoint.json", self.out / "params.json"
+        if summary.is_file() and json.loads(summary.read_text()).get("status") == "done":
+            print(f"[{self.label}] already done: {summary}", flush=True)
+            sys.exit(0)
+        plain = json.loads(json.dumps(params, default=records._plain))
+        if ckpt.is_file():
+            old = json.loads(saved.read_text())
+            diff = sorted(k for k in set(old) | set(plain) if old.get(k) != plain.get(k))
+            if diff:
+                raise SystemExit(f"{self.out}: cannot resume, parameters {diff} differ from {saved}; "
+                                 "use another description or delete the folder")
+            ck = json.loads(ckpt.read_text())
+            O.load(str(self.out / ck["state_file"]))
+            self.state = ck["state"]
+            self.rows = _read_rows(self.out / "history.csv")[:ck["n_rows"]]
+            self.resumed = True
+            print(f"[{self.label}] resumed from {ck['state_file']} at iteration {O.iter}", flush=True)
+        else:
+            records.write_json(saved, plain)
+
+    @property
+    def label(self) -> str:
+        return f"{self.name} {self.P.get('description', '')}".strip()
+
+    def record(self, row: dict, stage: str, strain: float, target: float, ratio: float) -> None:
+        """Append a history row (``wall_seconds`` added); print progress every few seconds."""
+        row = {**row, "wall_seconds": time.time() - self.t0}
+        self.rows.append(row)
+        now = time.time()
+        if now - self.last_print >= self.every:
+            self.last_print = now
+            el = now - self.t0
+            done = strain / target if target else 0.0
+            eta = el * (1 - done) / done if done > 0 else float("nan")
+            print(f"[{self.label}] {stage}: strain {strain:.4f}/{target:g}, stress ratio {ratio:.3f}, "
+                  f"iter {O.iter}, {el:.0f} s elapsed, ETA {eta:.0f} s", flush=True)
+
+    def snapshot(self, volume: float, walls=()) -> None:
+        """Write ``snap_XXX.npz`` and ``snap_XXX.yade.gz``, then the checkpoint pointing to them."""
+        k = self.state["snap"]
+        snapshot(self.out / f"snap_{k:03d}.npz", volume, walls=walls)
+        state_file = f"snap_{k:03d}.yade.gz"
+        self.state["snap"] = k + 1
+        save_state(self.out / state_file)
+        records.write_csv(self.out / "history.csv", self.rows)
+        records.write_json(self.out / "checkpoint.json", {"state_file": state_file, "n_rows": len(self.rows),
+                                                           "iter": O.iter, "state": self.state})
+        if os.environ.get(INTERRUPT) and self.state["snap"] >= int(os.environ[INTERRUPT]) and not self.resumed:
+            print(f"[{self.label}] interrupted after checkpoint {k} ({INTERRUPT})", flush=True)
+            os._exit(75)
+
+    def finish(self, status: str, summary: dict | None = None, inputs=()) -> None:
+        """Write history, ``summary.json`` (``status`` first) and provenance; pause the scene.
+        A status other than ``done`` sets exit code 3 (a batch job fails alone); the last
+        checkpoint stays as the last good state."""
+        records.write_csv(self.out / "history.csv", self.rows)
+        records.write_json(self.out / "summary.json", {"status": status, **(summary or {})})
+        prov = records.provenance(inputs, self.P)
+        prov["yade"] = {"version": _yade_version(), "threads": O.numThreads, "resumed": self.resumed}
+        records.write_json(self.out / "provenance.json", prov)
+        self.exit_code = 0 if status == "done" else 3
+        print(f"[{self.label}] {status}", flush=True)
+        O.pause()
+
+
+def _yade_version() -> str:
+    import yade.config
+    return str(getattr(yade.config, "version", "?"))
+
+
+def _read_rows(path: Path) -> list[dict]:
+    def num(v):
+        try:
+            return float(v)
+        except ValueError:
+            return v
+    with open(path, newline="") as f:
+        return [{k: num(v) for k, v in row.items()} for row in csv.DictReader(f)]
+
+
+def coordination(n_particles: int) -> float:
+    """Contacts per particle, one per touching particle pair (clump multi-contacts merged; wall
+    contacts not counted)."""
+    parent = {b.id: (b.clumpId if b.isClumpMember else b.id) for b in O.bodies
+              if b is not None and isinstance(b.shape, Sphere)}
+    pairs = {tuple(sorted((parent[i.id1], parent[i.id2]))) for i in O.interactions
+             if i.isReal and i.id1 in parent and i.id2 in parent}
+    return 2 * len(pairs) / n_particles
+
+
+def mean_overlap_over_d() -> float:
+    """Mean overlap of the particle contacts over the smaller sphere's diameter."""
+    ov = [i.geom.penetrationDepth / (2 * min(O.bodies[k].shape.radius for k in (i.id1, i.id2)))
+          for i in O.interactions if i.isReal and all(isinstance(O.bodies[k].shape, Sphere) for k in (i.id1, i.id2))]
+    return float(np.mean(ov)) if ov else float("nan")

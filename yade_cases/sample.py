@@ -1,0 +1,184 @@
+"""Sample preparation (runs inside YADE): particle templates, seeded clouds, insertion, and the
+cache of compacted samples.
+
+Templates: ``"spheres"`` (one sphere; a disc in 2D), or clump templates of the library written by
+``scripts/make-clumps`` (one ``.npz`` per grain; a folder means every ``.npz`` in it; several,
+comma-separated; relative paths are taken from the repository root). Each template is scaled to unit equivalent diameter (3D: the sphere of its
+union's volume; 2D: the disc of its union's area), so that a size distribution is one of
+equivalent diameters, the same for clumps and their sphere control.
+
+2D (``dim=2``): discs are spheres in the plane z = 0 with 3 degrees of freedom (x, y, rotation
+about z, ``blockedDOFs="zXY"``); their mass is that of a disc of thickness ``thickness``: rho *
+area * t, polar inertia rho * t * J (J of the disc union), so that stresses are forces over
+(length x t).
+
+Cloud: particles on a lattice of cells one largest bounding diameter wide, each at a random place
+within its cell (no overlap by construction, no lattice columns), random orientations, equivalent diameters uniform in d50 (1 +- spread), all drawn
+from one seeded generator. Compaction is the scene's job (its walls differ); :func:`cached` saves
+the compacted sample under ``$SAMPLES_ROOT`` (default ``runs/samples``) keyed by the hash of
+everything that made it, so that runs and tests sharing a sample do not rebuild it.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+from yade import O, utils
+from yade.minieigenHP import Vector3
+
+from shapes import records
+from shapes.clumps import library
+from yade_cases import scene
+
+
+class SampleError(ValueError):
+    """A template specification that cannot be used (names it and the fix)."""
+
+
+def _sphere_template(dim: int) -> dict:
+    r = 0.5
+    if dim == 2:
+        area, j = math.pi * r ** 2, math.pi * r ** 4 / 2
+        moments = np.array([j / 2, j / 2, j])
+    else:
+        area = 4 / 3 * math.pi * r ** 3
+        moments = np.full(3, 0.4 * area * r ** 2)
+    return {"name": "sphere", "positions": np.zeros((1, 3)), "radii": np.array([r]), "volume": area,
+            "moments": moments, "bound": r, "hash": "sphere", "path": None}
+
+
+def load_templates(spec: str, dim: int) -> list[dict]:
+    """Templates scaled to unit equivalent diameter: dicts with ``name``, ``positions`` (n, 3)
+    about the centroid in the principal frame, ``radii`` (n,), ``volume`` (unit density; area in
+    2D), ``moments`` (3,) principal inertia at unit density (2D: per unit thickness, in-plane
+    moments J/2), ``bound`` (bounding radius), ``hash`` and ``path``."""
+    if spec == "spheres":
+        return [_sphere_template(dim)]
+    paths = []
+    for part in spec.split(","):
+        p = Path(part) if Path(part).is_absolute() else records.REPO / part  # tables name repository paths
+        paths += sorted(p.glob("*.npz")) if p.is_dir() else [p]
+    if not paths or not all(p.is_file() for p in paths):
+        missing = [str(p) for p in paths if not p.is_file()] or [spec]
+        raise SampleError(f"templates {missing}: no such clump library file; make one with scripts/make-clumps "
+                          "or use 'spheres'")
+    out = []
+    for p in paths:
+        t = library.load(p)
+        if int(t["dim"]) != dim:
+            raise SampleError(f"template {p} is {t['dim']}D but the scene is {dim}D; use a {dim}D library")
+        if dim == 2:
+            d_eq = math.sqrt(4 * t["volume"] / math.pi)
+            j = float(t["principal_moments"][2]) / d_eq ** 4
+            moments = np.array([j / 2, j / 2, j])
+            volume = t["volume"] / d_eq ** 2
+        else:
+            d_eq = (6 * t["volume"] / math.pi) ** (1 / 3)
+            moments = np.asarray(t["principal_moments"], float) / d_eq ** 5
+            volume = t["volume"] / d_eq ** 3
+        pos, radii = np.asarray(t["positions"], float) / d_eq, np.asarray(t["radii"], float) / d_eq
+        out.append({"name": p.stem, "positions": pos, "radii": radii, "volume": volume, "moments": moments,
+                    "bound": float(np.max(np.linalg.norm(pos, axis=1) + radii)), "hash": records.sha256(p),
+                    "path": str(p)})
+    return out
+
+
+def random_rotation(rng: np.random.Generator, dim: int) -> np.ndarray:
+    """A uniformly random rotation (3, 3): about z in 2D, on SO(3) in 3D (normalised Gaussian quaternion)."""
+    if dim == 2:
+        a = rng.uniform(0, 2 * math.pi)
+        return np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]])
+    w, x, y, z = (q := rng.normal(size=4)) / np.linalg.norm(q)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def cloud(n: int, templates: list[dict], d50: float, spread: float, counts, rng: np.random.Generator, dim: int):
+    """Seeded particles on a lattice.
+
+    Parameters
+    ----------
+    counts : cells along each axis, one of them None (it grows to hold n), (dim,).
+
+    Returns
+    -------
+    list of (template index, equivalent diameter (m), centre (3,), rotation (3, 3)), and the
+    lattice's upper corner (3,) (m; the lower corner is the origin).
+    """
+    d = d50 * rng.uniform(1 - spread, 1 + spread, n)
+    which = rng.integers(len(templates), size=n)
+    cell = 1.05 * 2 * max(t["bound"] for t in templates) * d50 * (1 + spread)
+    counts = list(counts)
+    free = counts.index(None)
+    fixed = int(np.prod([c for c in counts if c is not None]))
+    counts[free] = int(math.ceil(n / fixed))
+    out = []
+    for k in range(n):
+        idx = np.unravel_index(k, counts[::-1])[::-1]  # first axis fastest
+        room = cell - 2 * templates[which[k]]["bound"] * d[k]  # jitter within the cell: no lattice columns
+        centre = np.zeros(3)
+        centre[:dim] = (np.array(idx) + 0.5) * cell + rng.uniform(-room / 2, room / 2, dim)
+        out.append((int(which[k]), float(d[k]), centre, random_rotation(rng, dim)))
+    hi = np.zeros(3)
+    hi[:dim] = np.array(counts) * cell
+    return out, hi
+
+
+def insert(template: dict, d: float, centre, rotation, mat: int, density: float, dim: int, thickness: float):
+    """Append one particle (a sphere, or a clump with the union's mass and inertia).
+
+    Returns (particle id, clump checks or None); ``thickness`` (m) is used in 2D only.
+    """
+    centres = np.asarray(centre) + d * template["positions"] @ rotation.T
+    radii = d * template["radii"]
+    t = thickness if dim == 2 else d
+    scale = d ** 2 * t if dim == 2 else d ** 3  # volume scale: area x thickness in 2D
+    moments = template["moments"] * scale * d ** 2
+    if len(radii) == 1 and template["name"] == "sphere":
+        pid = O.bodies.append(utils.sphere(tuple(centres[0]), float(radii[0]), material=mat))
+        st = O.bodies[pid].state
+        if dim == 2:
+            st.mass = density * template["volume"] * scale
+            st.inertia = Vector3(*map(float, density * moments))
+        checks = None
+    else:
+        mass = {"volume": template["volume"] * scale, "centroid": np.asarray(centre, float),
+                "inertia": rotation @ np.diag(moments) @ rotation.T}
+        pid, _, checks = scene.insert_clump(centres, radii, mat, density, mass=mass)
+    if dim == 2:
+        O.bodies[pid].state.blockedDOFs = "zXY"
+    return pid, checks
+
+
+def solid_volume(templates, particles, dim: int, thickness: float) -> float:
+    """Volume of the particles (m^3; area x thickness in 2D), overlaps within clumps counted once."""
+    return float(sum(templates[k]["volume"] * (d ** 2 * thickness if dim == 2 else d ** 3) for k, d, _, _ in particles))
+
+
+def cached(kind: str, key: dict, build) -> dict:
+    """Load the compacted sample made with ``key`` if it is cached, else ``build()`` it and cache it.
+
+    ``key`` must hold everything that changes the sample; the hashes of this module, of
+    :mod:`yade_cases.scene` and of the running scene script are added. ``build()`` returns a
+    JSON-able dict (wall ids, sizes...), stored beside the state. Returns that dict with
+    ``cache`` = ``hit`` or ``miss`` and ``sample_file``.
+    """
+    code = {Path(p).name: records.sha256(p) for p in (__file__, scene.__file__, sys.argv[0]) if Path(p).is_file()}
+    full = {**key, "code": code}
+    h = records.sha256_text(json.dumps(full, sort_keys=True, default=records._plain))[:16]
+    root = Path(os.environ.get("SAMPLES_ROOT", "runs/samples"))
+    state, meta = root / f"{kind}-{h}.yade.gz", root / f"{kind}-{h}.json"
+    if state.is_file() and meta.is_file():
+        O.load(str(state))
+        info = json.loads(meta.read_text())["sample"]
+        print(f"[sample] {kind}: loaded the cached sample {state}", flush=True)
+        return {**info, "cache": "hit", "sample_file": str(state)}
+    info = build()
+    scene.save_state(state)
+    records.write_json(meta, {"key": full, "sample": info})
+    return {**info, "cache": "miss", "sample_file": str(state)}
