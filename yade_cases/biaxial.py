@@ -35,7 +35,7 @@ from yade_cases import sample, scene, strength
 
 P = scene.parameters(n=400, dim=2, templates="spheres", d50=1e-3, spread=0.2, sigma3=100e3, mu=0.5, state="dense",
                      young_over_sigma=1000.0, density=2650.0, inertial=1e-3, strain=0.3, damping=0.2,
-                     safety=scene.SAFETY, servo_gain=0.5, servo_integral=0.01, snapshots=10, history_every=200, seed=1, crosscheck=0)
+                     safety=scene.SAFETY, servo_gain=0.5, servo_integral=0.01, prep_max_iterations=2_000_000, snapshots=10, history_every=200, seed=1, crosscheck=0)
 out = scene.run_dir(P) if len(sys.argv) < 2 else Path(sys.argv[1])
 DIM, D50 = int(P["dim"]), P["d50"]
 THICK = D50  # 2D: disc thickness (stress = force / (length x THICK))
@@ -105,6 +105,9 @@ def build():
     O.dt = scene.time_step(P["safety"])
     O.engines = scene.engines(damping=P["damping"], walls=True, after=[PyRunner(command="compact()", iterPeriod=1)])
     O.run(100_000_000, True)
+    if scene.PREP_FAILED:
+        run.finish(f"stopped in preparation at iteration {O.iter}: {scene.PREP_FAILED}")
+        sys.exit(run.exit_code)
     return {"mat": mat, "ids": ids, "walls": W, "dt": O.dt, "solid_volume": sample.solid_volume(templates, particles, DIM, THICK),
             "templates": [t["name"] for t in templates], "template_paths": [t["path"] for t in templates if t["path"]],
             "worst_centroid_offset_over_d": worst, "prep_iterations": O.iter}
@@ -114,6 +117,9 @@ def compact():
     v_max = 1e-3 * D50 / O.dt
     for ax in AXES:
         move(ax, P["sigma3"], v_max)
+    if O.iter % 1000 == 0:
+        bounds = [[O.bodies[W[s][a]].state.pos[a] if a in W[s] else 0.0 for a in range(3)] for s in ("lo", "hi")]
+        scene.prep_guard(*bounds, D50, P["sigma3"], volume(), int(P["prep_max_iterations"]))
     if O.iter % 100 == 0:
         err = max(abs(stress(ax) / P["sigma3"] - 1) for ax in AXES)
         if O.iter > 1000 and err < 0.01 and utils.unbalancedForce() < 0.01:
@@ -195,12 +201,10 @@ def finish():
     summary = strength.summarise(col("eps1"), col("stress_ratio"), col("eps_v"), "biaxial")
     lateral = [col("sigma3")] + ([col("sigma2")] if DIM == 3 else [])
     summary.update(sigma3_max_error=float(max(np.max(np.abs(s / P["sigma3"] - 1)) for s in lateral)),
-                   mean_overlap_over_d=scene.mean_overlap_over_d(), porosity0=run.state["porosity0"],
+                   **scene.overlaps_over_d50(D50), porosity0=run.state["porosity0"],
                    inertial_number_max=float(col("inertial_number").max()), dt=O.dt, safety=P["safety"],
                    sample_cache=run.state["sample"]["cache"], n_particles=len(IDS))
     run.finish("done", summary, inputs=run.state["sample"]["template_paths"])
 
 
-O.engines = scene.engines(damping=P["damping"], walls=True, after=[PyRunner(command="control()", iterPeriod=1)])
-O.run(500_000_000, True)  # control() pauses the scene when the test is done or stopped
-sys.exit(run.exit_code)
+run.go(scene.engines(damping=P["damping"], walls=True, after=[PyRunner(command="control()", iterPeriod=1)]))  # control() pauses the scene at the end

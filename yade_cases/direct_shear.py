@@ -36,7 +36,7 @@ from yade_cases import sample, scene, strength
 
 P = scene.parameters(length=10.0, height=5.0, templates="spheres", d50=1e-3, spread=0.2, sigma_n=100e3, mu=0.5,
                      state="dense", young_over_sigma=1000.0, density=2650.0, inertial=1e-3, displacement=0.15,
-                     gap=0.5, damping=0.2, safety=scene.SAFETY, servo_gain=0.5, servo_integral=0.01, snapshots=10,
+                     gap=0.5, damping=0.2, safety=scene.SAFETY, servo_gain=0.5, servo_integral=0.01, prep_max_iterations=2_000_000, snapshots=10,
                      history_every=200, seed=1)
 out = scene.run_dir(P) if len(sys.argv) < 2 else Path(sys.argv[1])
 D50 = P["d50"]
@@ -109,6 +109,9 @@ def build():
     O.dt = scene.time_step(P["safety"])
     O.engines = scene.engines(damping=P["damping"], boxes=True, after=[PyRunner(command="compact()", iterPeriod=1)])
     O.run(100_000_000, True)
+    if scene.PREP_FAILED:
+        run.finish(f"stopped in preparation at iteration {O.iter}: {scene.PREP_FAILED}")
+        sys.exit(run.exit_code)
     return {"mat": mat, "smooth": smooth, "ids": ids, "bodies": B, "dt": O.dt, "n": n,
             "solid_volume": sample.solid_volume(templates, particles, 3, 0.0), "templates": [t["name"] for t in templates],
             "template_paths": [t["path"] for t in templates if t["path"]], "worst_centroid_offset_over_d": worst,
@@ -116,7 +119,9 @@ def build():
 
 
 def compact():
-    hold_platen(1e-4 * D50 / O.dt)  # slow enough for the grains to rearrange
+    hold_platen(1e-3 * D50 / O.dt)
+    if O.iter % 1000 == 0:
+        scene.prep_guard([-L, -L, bottom_z()], [2 * L, 2 * L, top_z()], D50, P["sigma_n"], volume(), int(P["prep_max_iterations"]))
     if O.iter % 100 == 0:
         err = abs(sigma_n() / P["sigma_n"] - 1)
         if O.iter > 1000 and err < 0.01 and utils.unbalancedForce() < 0.01:
@@ -210,13 +215,11 @@ def finish():
     col = lambda k: np.array([r[k] for r in run.rows], float)  # noqa: E731
     summary = strength.summarise(col("x"), col("stress_ratio"), col("dilation"), "shear")
     summary.update(sigma_n_max_error=float(np.max(np.abs(col("sigma_n") / P["sigma_n"] - 1))),
-                   mean_overlap_over_d=scene.mean_overlap_over_d(), porosity0=run.state["porosity0"],
+                   **scene.overlaps_over_d50(D50), porosity0=run.state["porosity0"],
                    inertial_number_max=float(col("inertial_number").max()), dt=O.dt, safety=P["safety"],
                    sample_cache=run.state["sample"]["cache"], n_particles=len(IDS), shear_velocity=V_SHEAR,
                    height0=run.state["h0"])
     run.finish("done", summary, inputs=run.state["sample"]["template_paths"])
 
 
-O.engines = scene.engines(damping=P["damping"], boxes=True, after=[PyRunner(command="control()", iterPeriod=1)])
-O.run(500_000_000, True)  # control() pauses the scene when the test is done or stopped
-sys.exit(run.exit_code)
+run.go(scene.engines(damping=P["damping"], boxes=True, after=[PyRunner(command="control()", iterPeriod=1)]))  # control() pauses the scene at the end

@@ -181,4 +181,5 @@ def cached(kind: str, key: dict, build) -> dict:
     info = build()
     scene.save_state(state)
     records.write_json(meta, {"key": full, "sample": info})
+    O.load(str(state))  # continue from the file, as a cache hit does: the two runs are then the same bits
     return {**info, "cache": "miss", "sample_file": str(state)}

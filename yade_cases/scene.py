@@ -50,7 +50,7 @@ from yade.minieigenHP import Vector3
 from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, Bo1_Wall_Aabb, Box, Facet, ForceResetter, FrictMat,
                           Ig2_Box_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom,
                           InsertionSortCollider, InteractionLoop, Ip2_FrictMat_FrictMat_FrictPhys,
-                          Law2_ScGeom_FrictPhys_CundallStrack, NewtonIntegrator, Sphere, Wall)
+                          Law2_ScGeom_FrictPhys_CundallStrack, NewtonIntegrator, PyRunner, Sphere, Wall)
 
 from shapes import records
 from shapes.clumps import sphere_union
@@ -331,7 +331,8 @@ def love_weber(volume: float, branch: str = "centroid") -> np.ndarray:
 #: Stated limits of a stable run; a run that crosses one stops with a message naming it.
 LIMITS = {"kinetic_energy": 1e-2,  # kinetic energy / (sigma_ref * V); quasi-static runs stay near the
                                    # affine motion's I^2 (H / d)^2 / 6, about 1e-4; a blow-up grows past any bound
-          "overlap": 0.1,          # largest overlap / radius of the smaller sphere
+          "overlap": 0.05,         # largest overlap / d50 (a small member sphere overlaps more than its
+                                   # size suggests: its stiffness E r is small)
           "escape": 1.0}           # a particle's centroid beyond the box by this many d50
 
 
@@ -345,13 +346,9 @@ def guard(box_lo, box_hi, d50: float, sigma_ref: float, volume: float, limits=No
     if not math.isfinite(ek) or ek > lim["kinetic_energy"] * sigma_ref * volume:
         return (f"kinetic energy {ek:.3g} J exceeds the limit kinetic_energy = {lim['kinetic_energy']:g} "
                 f"x sigma x V = {lim['kinetic_energy'] * sigma_ref * volume:.3g} J")
-    worst = 0.0
-    for i in O.interactions:
-        if i.isReal:
-            r = [O.bodies[k].shape.radius for k in (i.id1, i.id2) if isinstance(O.bodies[k].shape, Sphere)]
-            worst = max(worst, i.geom.penetrationDepth / min(r))
+    worst = max((i.geom.penetrationDepth for i in O.interactions if i.isReal), default=0.0) / d50
     if worst > lim["overlap"]:
-        return f"overlap {worst:.3g} x radius exceeds the limit overlap = {lim['overlap']:g}"
+        return f"overlap {worst:.3g} d50 exceeds the limit overlap = {lim['overlap']:g} d50"
     centres = np.array([_vec(O.bodies[p].state.pos) for p in particles()])
     margin = lim["escape"] * d50
     out = (centres < np.asarray(box_lo) - margin) | (centres > np.asarray(box_hi) + margin)
@@ -359,6 +356,24 @@ def guard(box_lo, box_hi, d50: float, sigma_ref: float, volume: float, limits=No
         k = int(np.argmax(out.any(axis=1)))
         return f"particle {list(particles())[k]} left the box (limit escape = {lim['escape']:g} d50 beyond the walls)"
     return None
+
+
+#: Why the preparation stopped (None while it runs): set by :func:`prep_guard`.
+PREP_FAILED = None
+
+
+def prep_guard(box_lo, box_hi, d50: float, sigma_ref: float, volume: float, max_iterations: int) -> None:
+    """:func:`guard` during compaction (kinetic energy not bounded: the cloud is a gas at first),
+    and a cap on its length (a sample that never settles, e.g. with too large a time step); on a
+    crossed limit, records it in :data:`PREP_FAILED` and pauses the scene."""
+    global PREP_FAILED
+    bad = guard(box_lo, box_hi, d50, sigma_ref, volume, limits={"kinetic_energy": math.inf})
+    if not bad and O.iter > max_iterations:
+        bad = (f"the sample did not settle within prep_max_iterations = {max_iterations} (unbalanced force "
+               f"{utils.unbalancedForce():.3g}); check the time step (safety) or raise the limit")
+    if bad:
+        PREP_FAILED = bad
+        O.pause()
 
 
 # --- a test's run folder: history, snapshots, checkpoints, progress, resume, summary -----------
@@ -452,6 +467,31 @@ class Run:
         O.pause()
 
 
+    def go(self, engines: list) -> None:
+        """Run the test to its end (the controller pauses the scene), then exit with the run's code.
+
+        With ``YADE_CASES_BENCHMARK=N`` in the environment, instead run N steps with these engines
+        and N more with only YADE's (the ``PyRunner`` controllers removed), print one JSON line of
+        particle-steps per second for both, and exit: the benchmark of our Python engines' cost.
+        """
+        O.engines = engines
+        steps = int(os.environ.get("YADE_CASES_BENCHMARK", "0"))
+        if not steps:
+            O.run(2_000_000_000, True)
+            sys.exit(self.exit_code)
+        n = len(particles())
+        out = {"scene": self.name, "threads": O.numThreads, "particles": n,
+               "spheres": sum(len(m) for m in particles().values()), "steps": steps}
+        for label, engs in (("with_python", engines), ("yade_only", [e for e in engines if not isinstance(e, PyRunner)])):
+            O.engines = engs
+            t = time.perf_counter()
+            O.run(steps, True)
+            out[f"{label}_particle_steps_per_s"] = n * steps / (time.perf_counter() - t)
+        out["python_overhead_ratio"] = out["yade_only_particle_steps_per_s"] / out["with_python_particle_steps_per_s"]
+        print("BENCHMARK " + json.dumps(out), flush=True)
+        sys.exit(0)
+
+
 def _yade_version() -> str:
     import yade.config
     return str(getattr(yade.config, "version", "?"))
@@ -477,8 +517,15 @@ def coordination(n_particles: int) -> float:
     return 2 * len(pairs) / n_particles
 
 
-def mean_overlap_over_d() -> float:
-    """Mean overlap of the particle contacts over the smaller sphere's diameter."""
-    ov = [i.geom.penetrationDepth / (2 * min(O.bodies[k].shape.radius for k in (i.id1, i.id2)))
-          for i in O.interactions if i.isReal and all(isinstance(O.bodies[k].shape, Sphere) for k in (i.id1, i.id2))]
-    return float(np.mean(ov)) if ov else float("nan")
+def overlaps_over_d50(d50: float) -> dict:
+    """Mean and largest overlap of the particle contacts over d50 (SPEC: mean < 0.5 % at the
+    highest stress), and the largest over the smaller sphere's radius (small clump members)."""
+    ov, rel = [], []
+    for i in O.interactions:
+        if i.isReal and all(isinstance(O.bodies[k].shape, Sphere) for k in (i.id1, i.id2)):
+            ov.append(i.geom.penetrationDepth / d50)
+            rel.append(i.geom.penetrationDepth / min(O.bodies[k].shape.radius for k in (i.id1, i.id2)))
+    if not ov:
+        return {"mean_overlap_over_d50": float("nan"), "max_overlap_over_d50": float("nan"), "max_overlap_over_radius": float("nan")}
+    return {"mean_overlap_over_d50": float(np.mean(ov)), "max_overlap_over_d50": float(np.max(ov)),
+            "max_overlap_over_radius": float(np.max(rel))}

@@ -1,7 +1,12 @@
-"""A tiny drained biaxial test (150 discs, 2 % axial strain) runs to the end with sensible results."""
+"""Tiny drained biaxial tests (yade_cases/tables/biaxial_tiny.table): 150 particles, 2 % axial strain.
+
+Discs, disc clumps of seed 2's rhombus, and 3D spheres run to the end with sensible friction
+angles, the servo holds sigma_3 within 1 %, the history's stresses equal YADE's getStress, a
+killed run resumes, a cached sample gives the same run, and an unstable run stops by its guard.
+"""
 import csv
 import json
-import os
+import shutil
 
 import numpy as np
 import pytest
@@ -11,29 +16,117 @@ from conftest import REPO
 from yade_cases import launcher
 
 pytestmark = pytest.mark.yade
+TABLE = REPO / "yade_cases" / "tables" / "biaxial_tiny.table"
+LINES = {name: k + 1 for k, line in enumerate(TABLE.read_text().splitlines())
+         for name in [line.split()[0] if line and not line.startswith("#") else None] if name}
 
 
-def test_tiny_biaxial_completes_with_a_sensible_friction_angle(tmp_path):
-    env = {"RUNS_ROOT": str(tmp_path), "YADE_BATCH": f"{REPO}/yade_cases/tables/biaxial_tiny.table:2"}
-    res = launcher.run(REPO / "yade_cases" / "biaxial.py", threads=1, timeout=600, cwd=tmp_path, env=env)
+@pytest.fixture(scope="module")
+def samples(tmp_path_factory):
+    """One sample cache for the module: runs sharing a sample do not rebuild it."""
+    return tmp_path_factory.mktemp("samples")
+
+
+def biaxial(runs, samples, name, table=TABLE, line=None, extra_env=None):
+    env = {"RUNS_ROOT": str(runs), "SAMPLES_ROOT": str(samples), "YADE_BATCH": f"{table}:{line or LINES[name]}",
+           **(extra_env or {})}
+    res = launcher.run(REPO / "yade_cases" / "biaxial.py", threads=1, timeout=900, cwd=runs, env=env)
+    return res, runs / table.stem / name
+
+
+def rows(run):
+    with open(run / "history.csv") as f:
+        return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+
+
+@pytest.fixture(scope="module")
+def discs(tmp_path_factory, samples):
+    runs = tmp_path_factory.mktemp("runs")
+    res, run = biaxial(runs, samples, "tiny")
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
-    run = tmp_path / "biaxial_tiny" / "tiny"
-    summary = json.loads((run / "summary.json").read_text())
+    return run
+
+
+def test_tiny_biaxial_of_discs(discs):
+    summary = json.loads((discs / "summary.json").read_text())
     assert summary["status"] == "done"
-    assert 12 < summary["peak_friction_deg"] < 35  # frictional discs (mu = 0.5) in 2D, at 2 % strain
+    assert 15 < summary["peak_friction_deg"] < 35  # frictional discs (mu = 0.5) in 2D
     assert summary["critical_friction_deg"] <= summary["peak_friction_deg"]
+    assert 0 < summary["dilation_deg"] < 30  # a dense sample dilates
     assert summary["sigma3_max_error"] < 0.01  # the servo holds sigma_3 within 1 % through shearing
-    rows = list(csv.DictReader(open(run / "history.csv")))
-    assert float(rows[-1]["eps1"]) >= 0.02 and {"stress_ratio", "coordination", "inertial_number"} <= set(rows[0])
-    assert max(float(r["inertial_number"]) for r in rows) < 1e-2
-    # the last snapshot: the sample's average stress (boundary contacts included) is the walls' stress
-    last = sorted(run.glob("snap_*.npz"))[-1]
-    d = snapshot.load(last)
+    assert summary["inertial_number_max"] < 1.01e-3 and summary["mean_overlap_over_d50"] < 0.005
+    h = rows(discs)
+    assert h[-1]["eps1"] >= 0.02
+    assert max(abs(r["sigma3"] / 100e3 - 1) for r in h) == pytest.approx(summary["sigma3_max_error"])
+    # the history's internal stress (our Love-Weber sum) equals YADE's getStress on the same volume
+    assert max(r["getstress_error"] for r in h) < 1e-9
+    # and the sample stress (centroid branches + boundary contacts) balances the walls' stresses
+    quiet = [r for r in h if r["eps1"] > 0.005]
+    assert np.median([abs(r["sxx"] / r["sigma3"] - 1) for r in quiet]) < 0.03
+    assert np.median([abs(r["syy"] / r["sigma1"] - 1) for r in quiet]) < 0.03
+    for k in ("params.json", "provenance.json", "snap_000.yade.gz"):
+        assert (discs / k).is_file()
+    d = snapshot.load(sorted(discs.glob("snap_*.npz"))[-1])
     sigma = stress.sample_stress(d)
-    near = min(rows, key=lambda r: abs(float(r["eps1"]) - 0.015))
-    assert sigma[0, 0] == pytest.approx(float(rows[-1]["sigma3"]), rel=0.02)
-    assert sigma[1, 1] == pytest.approx(float(rows[-1]["sigma1"]), rel=0.02)
-    inner = stress.love_weber(snapshot.contact_forces(d), d["contact_branch"], float(d["volume"]))
-    assert inner[0, 0] < sigma[0, 0]  # without the boundary layer the sum reads low
-    assert float(near["sigma1"]) > float(near["sigma3"])
-    assert os.path.exists(run / "params.json") and os.path.exists(run / "provenance.json")
+    assert sigma[0, 0] == pytest.approx(h[-1]["sxx"], rel=0.03)
+
+
+def test_disc_clumps_of_the_rhombus_are_stronger_than_discs(tmp_path, samples, discs):
+    res, run = biaxial(tmp_path, samples, "tiny_rhombus")
+    assert res.returncode == 0, res.stdout[-3000:]
+    summary = json.loads((run / "summary.json").read_text())
+    disc = json.loads((discs / "summary.json").read_text())
+    assert summary["status"] == "done" and summary["sigma3_max_error"] < 0.01
+    assert summary["peak_friction_deg"] > disc["peak_friction_deg"] + 5  # interlocking angular grains
+    assert summary["peak_friction_deg"] < 50
+    d = snapshot.load(sorted(run.glob("snap_*.npz"))[-1])
+    assert len(set(d["sphere_clump"])) == 150 < len(d["sphere_clump"])  # clumps of several discs
+
+
+def test_3d_variant_holds_both_lateral_stresses(tmp_path, samples):
+    res, run = biaxial(tmp_path, samples, "tiny_3d")
+    assert res.returncode == 0, res.stdout[-3000:]
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["status"] == "done" and summary["sigma3_max_error"] < 0.01
+    assert 10 < summary["peak_friction_deg"] < 35
+    h = rows(run)
+    assert max(abs(r["sigma2"] / 100e3 - 1) for r in h) < 0.01
+
+
+def test_a_killed_run_resumes_and_a_cached_sample_repeats_the_run(tmp_path, samples, discs):
+    env = {"YADE_CASES_INTERRUPT_AFTER": "2"}
+    res, run = biaxial(tmp_path, samples, "tiny", extra_env=env)
+    assert res.returncode == 75 and not (run / "summary.json").exists()  # killed after checkpoint 2
+    assert json.loads((run / "checkpoint.json").read_text())["state_file"] == "snap_001.yade.gz"
+    res, run = biaxial(tmp_path, samples, "tiny")
+    assert res.returncode == 0 and "resumed from snap_001.yade.gz" in res.stdout
+    resumed, whole = (json.loads((r / "summary.json").read_text()) for r in (run, discs))
+    assert resumed["status"] == "done" and resumed["sample_cache"] == "hit"
+    # the run after the checkpoint is the same physics (one step is redone), not the same bits
+    assert resumed["peak_friction_deg"] == pytest.approx(whole["peak_friction_deg"], abs=0.5)
+    res, again = biaxial(tmp_path, samples, "tiny")
+    assert res.returncode == 0 and "already done" in res.stdout
+    # the same sample from the cache gives exactly the run that built it
+    shutil.rmtree(run)
+    res, run = biaxial(tmp_path, samples, "tiny")
+    cached = json.loads((run / "summary.json").read_text())
+    assert cached["sample_cache"] == "hit" and whole["sample_cache"] == "miss"
+    assert cached["peak_friction_deg"] == whole["peak_friction_deg"]
+    np.testing.assert_array_equal(snapshot.load(run / "snap_003.npz")["particle_pos"],
+                                  snapshot.load(discs / "snap_003.npz")["particle_pos"])
+
+
+def test_a_run_that_never_settles_stops_in_its_preparation(tmp_path, samples):
+    res, run = biaxial(tmp_path, samples, "tiny_unstable")  # time step 10 x the stable estimate
+    assert res.returncode == 3, res.stdout[-3000:]
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["status"].startswith("stopped in preparation") and "prep_max_iterations = 50000" in summary["status"]
+
+
+def test_an_extreme_run_stops_by_its_guard_and_keeps_its_last_good_state(tmp_path, samples):
+    res, run = biaxial(tmp_path, samples, "tiny_extreme_rate")  # inertial number 0.5: the top wall rams the sample
+    assert res.returncode == 3, res.stdout[-3000:]
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["status"].startswith("stopped at iteration") and "exceeds the limit" in summary["status"]
+    ck = json.loads((run / "checkpoint.json").read_text())
+    assert (run / ck["state_file"]).is_file() and snapshot.load(run / ck["state_file"].replace(".yade.gz", ".npz"))

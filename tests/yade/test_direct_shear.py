@@ -1,0 +1,38 @@
+"""A tiny direct shear of spheres (yade_cases/tables/direct_shear_tiny.table) runs to the end:
+sensible friction angle, sigma_n held within 1 % by the platen's servo, shear force balanced
+between the two halves, snapshots readable without YADE."""
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from analysis import snapshot
+from conftest import REPO
+from yade_cases import launcher
+
+pytestmark = pytest.mark.yade
+
+
+def test_tiny_direct_shear_of_spheres(tmp_path):
+    env = {"RUNS_ROOT": str(tmp_path), "SAMPLES_ROOT": str(tmp_path / "samples"),
+           "YADE_BATCH": f"{REPO}/yade_cases/tables/direct_shear_tiny.table:3"}
+    res = launcher.run(REPO / "yade_cases" / "direct_shear.py", threads=1, timeout=900, cwd=tmp_path, env=env)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    run = tmp_path / "direct_shear_tiny" / "tiny"
+    s = json.loads((run / "summary.json").read_text())
+    assert s["status"] == "done"
+    assert 20 < s["peak_friction_deg"] < 50  # dense frictional spheres (mu = 0.5) in a 6 d50 box
+    assert s["critical_friction_deg"] <= s["peak_friction_deg"]
+    assert s["sigma_n_max_error"] < 0.01  # the top platen's servo holds sigma_n within 1 % through shearing
+    assert s["inertial_number_max"] < 1.01e-3 and s["mean_overlap_over_d50"] < 0.005
+    with open(run / "history.csv") as f:
+        h = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+    assert h[-1]["x"] >= 0.05
+    late = [r for r in h if r["x"] > 0.02]
+    # the shear force on the fixed upper half balances the one the moving lower half applies
+    assert np.median([abs(r["tau_lower"] / r["tau"] - 1) for r in late]) < 0.1
+    assert np.median([abs(r["sigma_bottom"] / r["sigma_n"] - 1) for r in late]) < 0.05
+    d = snapshot.load(sorted(run.glob("snap_*.npz"))[-1])
+    assert len(d["wall_id"]) == 12  # bottom, platen, two half boxes of four sides and a flange
+    assert len(d["wall_contact_particle"]) > 0 and len(d["particle_id"]) == s["n_particles"]

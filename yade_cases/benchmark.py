@@ -1,0 +1,64 @@
+"""Benchmark of the scenes: particle-steps per second at 1 and 2 threads, and the cost of our
+Python engines (the controller ``PyRunner``) against the same scene with only YADE's engines.
+
+Run: ``scripts/benchmark-scenes [--steps N] [--repeats R]``. Each line of
+``yade_cases/tables/benchmark.table`` (biaxial) and ``benchmark_shear.table`` (direct shear) is
+prepared once (cached under ``$SAMPLES_ROOT``, shared with the reduced study tables), then run
+with ``YADE_CASES_BENCHMARK=N`` (:meth:`yade_cases.scene.Run.go`): N steps with all engines, N
+with YADE's only, in the same process. Prints medians over R repeats and the ratios, measured in
+one run; nothing is timed in the tests.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import tempfile
+from pathlib import Path
+
+from yade_cases import launcher
+
+TABLES = {"biaxial.py": "benchmark.table", "direct_shear.py": "benchmark_shear.table"}
+
+
+def lines(table: Path) -> list[tuple[int, str]]:
+    rows = [(k + 1, ln.split()[0]) for k, ln in enumerate(table.read_text().splitlines()) if ln and not ln.startswith("#")]
+    return rows[1:]  # the first is the header
+
+
+def measure(scene: str, table: Path, line: int, threads: int, steps: int, runs: Path) -> dict:
+    env = {"YADE_BATCH": f"{table}:{line}", "YADE_CASES_BENCHMARK": str(steps), "RUNS_ROOT": str(runs)}
+    res = launcher.run(launcher.REPO / "yade_cases" / scene, threads=threads, env=env, cwd=launcher.REPO)
+    found = [ln for ln in res.stdout.splitlines() if ln.startswith("BENCHMARK ")]
+    if res.returncode != 0 or not found:
+        raise RuntimeError(f"{scene} line {line} ({threads} threads) failed:\n{res.stdout[-2000:]}\n{res.stderr[-2000:]}")
+    return json.loads(found[-1][len("BENCHMARK "):])
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="scripts/benchmark-scenes", description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--repeats", type=int, default=3)
+    a = ap.parse_args(argv)
+    with tempfile.TemporaryDirectory() as runs:
+        print(f"{'case':18s} {'particles':>9s} {'spheres':>8s} {'threads':>7s} {'with Python':>12s} "
+              f"{'YADE only':>12s} {'overhead':>8s}   particle-steps/s, median of {a.repeats} x {a.steps} steps")
+        for scene, name in TABLES.items():
+            table = launcher.REPO / "yade_cases" / "tables" / name
+            for line, desc in lines(table):
+                one = {}
+                for threads in (1, 2):
+                    got = [measure(scene, table, line, threads, a.steps, Path(runs)) for _ in range(a.repeats)]
+                    full = statistics.median(g["with_python_particle_steps_per_s"] for g in got)
+                    bare = statistics.median(g["yade_only_particle_steps_per_s"] for g in got)
+                    ratio = statistics.median(g["python_overhead_ratio"] for g in got)
+                    one[threads] = full
+                    print(f"{desc:18s} {got[0]['particles']:9d} {got[0]['spheres']:8d} {threads:7d} {full:12.4g} "
+                          f"{bare:12.4g} {ratio:8.2f}", flush=True)
+                print(f"{desc:18s} speed-up 2 threads / 1 thread (with Python engines): {one[2] / one[1]:.2f}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
