@@ -36,3 +36,30 @@ def test_tiny_direct_shear_of_spheres(tmp_path):
     d = snapshot.load(sorted(run.glob("snap_*.npz"))[-1])
     assert len(d["wall_id"]) == 12  # bottom, platen, two half boxes of four sides and a flange
     assert len(d["wall_contact_particle"]) > 0 and len(d["particle_id"]) == s["n_particles"]
+
+
+def test_one_table_line_runs_the_same_under_yade_batch_yade_batch_env_and_slurm(tmp_path):
+    """yade-batch (Debian's Python), YADE_BATCH=table:line (the venv) and scripts/slurm-array give
+    the same run, bit for bit (one thread)."""
+    import os
+    import subprocess
+    table, line = REPO / "yade_cases/tables/direct_shear_tiny.table", "3"
+    results = {}
+    for how in ("yade-batch", "env", "slurm"):
+        root = tmp_path / how
+        root.mkdir()
+        env = {**os.environ, "RUNS_ROOT": str(root), "SAMPLES_ROOT": str(root / "samples")}
+        if how == "yade-batch":
+            cmd = [str(REPO / "scripts/batch"), str(table), str(REPO / "yade_cases/direct_shear.py"), "--lines", line]
+        elif how == "slurm":
+            cmd, env["SLURM_ARRAY_TASK_ID"] = [str(REPO / "scripts/slurm-array"), str(table), str(REPO / "yade_cases/direct_shear.py")], line
+        else:
+            res = launcher.run(REPO / "yade_cases/direct_shear.py", env={**env, "YADE_BATCH": f"{table}:{line}"}, cwd=root)
+            cmd = None
+        if cmd:
+            res = subprocess.run(cmd, cwd=root, env=env, capture_output=True, text=True, timeout=900)
+        assert res.returncode == 0, (how, res.stdout[-2000:], res.stderr[-2000:])
+        results[how] = json.loads((root / "direct_shear_tiny" / "tiny" / "summary.json").read_text())
+    assert results["yade-batch"]["status"] == "done"
+    for k in ("peak_friction_deg", "critical_friction_deg", "dilation_deg", "porosity0"):
+        assert results["yade-batch"][k] == results["env"][k] == results["slurm"][k]
