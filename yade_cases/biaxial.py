@@ -93,21 +93,13 @@ def build():
         side = math.ceil((P["n"] / 2) ** (1 / 3))
         counts = (side, None, side)
     particles, hi = sample.cloud(int(P["n"]), templates, D50, P["spread"], counts, rng, DIM)
-    ids, worst = [], 0.0
-    for k, d, c, rot in particles:
-        pid, checks = sample.insert(templates[k], d, c, rot, mat, P["density"], DIM, THICK)
-        ids.append(pid)
-        worst = max(worst, checks["centroid_offset"] / d) if checks else worst
+    ids, worst = sample.populate(templates, particles, mat, P["density"], DIM, THICK)
     W = {"lo": {}, "hi": {}}
     for ax in AXES:
         W["lo"][ax] = O.bodies.append(utils.wall(0.0, axis=ax, sense=1, material=wall_mat))
         W["hi"][ax] = O.bodies.append(utils.wall(float(hi[ax]), axis=ax, sense=-1, material=wall_mat))
     O.dt = scene.time_step(P["safety"])
-    O.engines = scene.engines(damping=P["damping"], walls=True, after=[PyRunner(command="compact()", iterPeriod=1)])
-    O.run(100_000_000, True)
-    if scene.PREP_FAILED:
-        run.finish(f"stopped in preparation at iteration {O.iter}: {scene.PREP_FAILED}")
-        sys.exit(run.exit_code)
+    sample.compact(run, scene.engines(damping=P["damping"], walls=True, after=[PyRunner(command="compact()", iterPeriod=1)]))
     return {"mat": mat, "ids": ids, "walls": W, "dt": O.dt, "solid_volume": sample.solid_volume(templates, particles, DIM, THICK),
             "templates": [t["name"] for t in templates], "template_paths": [t["path"] for t in templates if t["path"]],
             "worst_centroid_offset_over_d": worst, "prep_iterations": O.iter}
@@ -120,13 +112,8 @@ def compact():
     if O.iter % 1000 == 0:
         bounds = [[O.bodies[W[s][a]].state.pos[a] if a in W[s] else 0.0 for a in range(3)] for s in ("lo", "hi")]
         scene.prep_guard(*bounds, D50, P["sigma3"], volume(), int(P["prep_max_iterations"]))
-    if O.iter % 100 == 0:
-        err = max(abs(stress(ax) / P["sigma3"] - 1) for ax in AXES)
-        if O.iter > 1000 and err < 0.01 and utils.unbalancedForce() < 0.01:
-            O.pause()
-        elif O.iter % 5000 == 0:
-            print(f"[biaxial {P['description']}] preparation: iter {O.iter}, stress error {err:.3f}, "
-                  f"unbalanced {utils.unbalancedForce():.3g}", flush=True)
+    if O.iter % 100 == 0 and sample.settled(run.label, max(abs(stress(ax) / P["sigma3"] - 1) for ax in AXES)):
+        O.pause()
 
 
 def _walls(meta):

@@ -94,12 +94,7 @@ def build():
     cell = 1.05 * 2 * max(t["bound"] for t in templates) * D50 * (1 + spread)
     side = max(1, int(L // cell))
     particles, hi = sample.cloud(n, templates, D50, spread, (side, side, None), rng, 3)
-    ids, worst = [], 0.0
-    for k, d, c, rot in particles:
-        c = c * np.array([L / hi[0], L / hi[1], 1.0])  # spread the lattice over the box (no overlap)
-        pid, checks = sample.insert(templates[k], d, c, rot, mat, P["density"], 3, 0.0)
-        ids.append(pid)
-        worst = max(worst, checks["centroid_offset"] / d) if checks else worst
+    ids, worst = sample.populate(templates, particles, mat, P["density"], 3, 0.0, stretch=(L / hi[0], L / hi[1], 1.0))
     z_top = float(hi[2])
     B = {"bottom": plate((-TB, -TB, -TB), (L + TB, L + TB, 0), rough),
          "top": plate((0, 0, z_top), (L, L, z_top + TB), rough),
@@ -107,11 +102,7 @@ def build():
                         plate((-TB, -TB, 0), (L + TB, 0, z_top + 2 * TB), smooth),
                         plate((-TB, L, 0), (L + TB, L + TB, z_top + 2 * TB), smooth)]}
     O.dt = scene.time_step(P["safety"])
-    O.engines = scene.engines(damping=P["damping"], boxes=True, after=[PyRunner(command="compact()", iterPeriod=1)])
-    O.run(100_000_000, True)
-    if scene.PREP_FAILED:
-        run.finish(f"stopped in preparation at iteration {O.iter}: {scene.PREP_FAILED}")
-        sys.exit(run.exit_code)
+    sample.compact(run, scene.engines(damping=P["damping"], boxes=True, after=[PyRunner(command="compact()", iterPeriod=1)]))
     return {"mat": mat, "smooth": smooth, "ids": ids, "bodies": B, "dt": O.dt, "n": n,
             "solid_volume": sample.solid_volume(templates, particles, 3, 0.0), "templates": [t["name"] for t in templates],
             "template_paths": [t["path"] for t in templates if t["path"]], "worst_centroid_offset_over_d": worst,
@@ -122,14 +113,9 @@ def compact():
     hold_platen(1e-3 * D50 / O.dt)
     if O.iter % 1000 == 0:
         scene.prep_guard([-L, -L, bottom_z()], [2 * L, 2 * L, top_z()], D50, P["sigma_n"], volume(), int(P["prep_max_iterations"]))
-    if O.iter % 100 == 0:
-        err = abs(sigma_n() / P["sigma_n"] - 1)
-        if O.iter > 1000 and err < 0.01 and utils.unbalancedForce() < 0.01:
-            SERVO.clear()
-            O.pause()
-        elif O.iter % 5000 == 0:
-            print(f"[direct_shear {P['description']}] preparation: iter {O.iter}, sigma_n error {err:.3f}, "
-                  f"unbalanced {utils.unbalancedForce():.3g}", flush=True)
+    if O.iter % 100 == 0 and sample.settled(run.label, abs(sigma_n() / P["sigma_n"] - 1)):
+        SERVO.clear()
+        O.pause()
 
 
 def split_box(meta):

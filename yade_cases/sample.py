@@ -13,10 +13,12 @@ area * t, polar inertia rho * t * J (J of the disc union), so that stresses are 
 (length x t).
 
 Cloud: particles on a lattice of cells one largest bounding diameter wide, each at a random place
-within its cell (no overlap by construction, no lattice columns), random orientations, equivalent diameters uniform in d50 (1 +- spread), all drawn
-from one seeded generator. Compaction is the scene's job (its walls differ); :func:`cached` saves
-the compacted sample under ``$SAMPLES_ROOT`` (default ``runs/samples``) keyed by the hash of
-everything that made it, so that runs and tests sharing a sample do not rebuild it.
+within its cell (no overlap by construction, no lattice columns), random orientations,
+equivalent diameters uniform in d50 (1 +- spread), all drawn from one seeded generator. The
+compaction controller is the scene's (its walls differ); :func:`compact` runs it until
+:func:`settled`, and :func:`cached` saves the compacted sample under ``$SAMPLES_ROOT`` (default
+``runs/samples``) keyed by the hash of everything that made it, so that runs and tests sharing a
+sample do not rebuild it.
 """
 from __future__ import annotations
 
@@ -153,6 +155,39 @@ def insert(template: dict, d: float, centre, rotation, mat: int, density: float,
     if dim == 2:
         O.bodies[pid].state.blockedDOFs = "zXY"
     return pid, checks
+
+
+def populate(templates, particles, mat: int, density: float, dim: int, thickness: float, stretch=(1.0, 1.0, 1.0)):
+    """Insert a :func:`cloud` (centres multiplied by ``stretch``, (3,), to spread a lattice over a
+    box without overlap). Returns the particle ids and the largest offset between YADE's clump
+    position and the union's centroid, over the particle's equivalent diameter."""
+    ids, worst = [], 0.0
+    for k, d, c, rot in particles:
+        pid, checks = insert(templates[k], d, np.asarray(c) * stretch, rot, mat, density, dim, thickness)
+        ids.append(pid)
+        worst = max(worst, checks["centroid_offset"] / d) if checks else worst
+    return ids, worst
+
+
+def settled(label: str, error: float) -> bool:
+    """Compaction is done when the controlled stresses are within 1 % (``error``, the largest
+    relative error) and the unbalanced force ratio is below 0.01; prints progress meanwhile."""
+    unbalanced = utils.unbalancedForce()
+    if O.iter > 1000 and error < 0.01 and unbalanced < 0.01:
+        return True
+    if O.iter % 5000 == 0:
+        print(f"[{label}] preparation: iter {O.iter}, stress error {error:.3f}, unbalanced {unbalanced:.3g}", flush=True)
+    return False
+
+
+def compact(run, engines: list) -> None:
+    """Run the compaction (its controller pauses the scene when :func:`settled`); when a limit of
+    :func:`yade_cases.scene.prep_guard` is crossed, the run ends here (summary, exit status 3)."""
+    O.engines = engines
+    O.run(2_000_000_000, True)
+    if scene.PREP_FAILED:
+        run.finish(f"stopped in preparation at iteration {O.iter}: {scene.PREP_FAILED}")
+        sys.exit(run.exit_code)
 
 
 def solid_volume(templates, particles, dim: int, thickness: float) -> float:

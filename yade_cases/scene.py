@@ -402,6 +402,7 @@ class Run:
         self.rows: list[dict] = []
         self.t0, self.last_print, self.exit_code = time.time(), 0.0, 0
         self.resumed = False
+        self.git = records.git_commit()  # the code this run starts with (provenance)
         summary, ckpt, saved = self.out / "summary.json", self.out / "checkpoint.json", self.out / "params.json"
         if summary.is_file() and json.loads(summary.read_text()).get("status") == "done":
             print(f"[{self.label}] already done: {summary}", flush=True)
@@ -460,6 +461,7 @@ class Run:
         records.write_csv(self.out / "history.csv", self.rows)
         records.write_json(self.out / "summary.json", {"status": status, **(summary or {})})
         prov = records.provenance(inputs, self.P)
+        prov["git"] = self.git
         prov["yade"] = {"version": _yade_version(), "threads": O.numThreads, "resumed": self.resumed}
         records.write_json(self.out / "provenance.json", prov)
         self.exit_code = 0 if status == "done" else 3
