@@ -17,8 +17,10 @@ uniform in d50 (1 +- spread).
    asked, I = rate d50 sqrt(rho / sigma_3); the lateral walls (x, and z in 3D) keep sigma_3 by the
    servo of :func:`yade_cases.scene.servo_velocity`, to the axial strain asked.
 
-Contact stiffness: E = young_over_sigma x sigma_3 (mean overlap / d about 1 / young_over_sigma;
-the summary reports it). Time step: :func:`yade_cases.scene.time_step` with the safety factor
+Contact stiffness: E = ``young`` (Pa), one value for a whole study, chosen so that the mean
+overlap / d50 < 0.5 % at its highest stress (1000 x that stress; the summary reports the overlap).
+With E proportional to sigma_3 instead, the dimensionless problem would not depend on sigma_3 at
+all (runs at sigma and 4 sigma give the same bits), and no pressure effect could show. Time step: :func:`yade_cases.scene.time_step` with the safety factor
 ``safety``. Guards: :func:`yade_cases.scene.guard` at every history row.
 Outputs (:class:`yade_cases.scene.Run`): ``params.json``, ``history.csv``, ``snap_XXX.npz`` and
 ``snap_XXX.yade.gz`` at equal strain increments, ``summary.json``, ``provenance.json``.
@@ -34,14 +36,14 @@ from yade.wrapper import PyRunner
 from yade_cases import sample, scene, strength
 
 P = scene.parameters(n=400, dim=2, templates="spheres", d50=1e-3, spread=0.2, sigma3=100e3, mu=0.5, state="dense",
-                     young_over_sigma=1000.0, density=2650.0, inertial=1e-3, strain=0.3, damping=0.2,
+                     young=1e8, density=2650.0, inertial=1e-3, strain=0.3, damping=0.2,
                      safety=scene.SAFETY, servo_gain=0.5, servo_integral=0.01, prep_max_iterations=2_000_000, snapshots=10, history_every=200, seed=1, crosscheck=0)
 out = scene.run_dir(P) if len(sys.argv) < 2 else Path(sys.argv[1])
 DIM, D50 = int(P["dim"]), P["d50"]
 THICK = D50  # 2D: disc thickness (stress = force / (length x THICK))
 AXIAL, LATERAL = 1, (0,) if DIM == 2 else (0, 2)
 AXES = (0, 1) if DIM == 2 else (0, 1, 2)
-YOUNG = P["young_over_sigma"] * P["sigma3"]
+YOUNG = P["young"]
 MU_PREP = {"dense": 0.0, "loose": P["mu"]}.get(P["state"])
 if MU_PREP is None:
     raise SystemExit(f"state={P['state']!r}: use 'dense' (compaction without friction) or 'loose' (with mu)")
@@ -123,7 +125,7 @@ def _walls(meta):
 if run.resumed:
     W = _walls(run.state["sample"])
 else:
-    key = {k: P[k] for k in ("n", "dim", "d50", "spread", "sigma3", "state", "young_over_sigma", "density",
+    key = {k: P[k] for k in ("n", "dim", "d50", "spread", "sigma3", "state", "young", "density",
                              "damping", "safety", "servo_gain", "servo_integral", "seed", "mu")}
     key["templates"] = [t["hash"] for t in sample.load_templates(P["templates"], DIM)]
     meta = sample.cached("biaxial", key, build)

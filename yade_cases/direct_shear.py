@@ -20,6 +20,8 @@ Side walls are frictionless, the bottom plate and the top platen rough (mu).
    sigma_n (PI servo on its contact stiffness) and does not move along x; to a shear displacement
    of ``displacement`` x L.
 
+Contact stiffness: E = ``young`` (Pa), one value for a whole study (see ``biaxial.py``).
+
 Recorded: shear force on the upper half (walls and platen) and normal force on the platen, as
 tau and sigma_n over the nominal area L^2 (their ratio, tan phi, needs no area correction), shear
 and vertical displacement, porosity, coordination, unbalanced force, kinetic energy.
@@ -35,13 +37,13 @@ from yade.wrapper import PyRunner
 from yade_cases import sample, scene, strength
 
 P = scene.parameters(length=10.0, height=5.0, templates="spheres", d50=1e-3, spread=0.2, sigma_n=100e3, mu=0.5,
-                     state="dense", young_over_sigma=1000.0, density=2650.0, inertial=1e-3, displacement=0.15,
+                     state="dense", young=1e8, density=2650.0, inertial=1e-3, displacement=0.15,
                      gap=0.5, damping=0.2, safety=scene.SAFETY, servo_gain=0.5, servo_integral=0.01, prep_max_iterations=2_000_000, snapshots=10,
                      history_every=200, seed=1)
 out = scene.run_dir(P) if len(sys.argv) < 2 else Path(sys.argv[1])
 D50 = P["d50"]
 L = P["length"] * D50
-YOUNG = P["young_over_sigma"] * P["sigma_n"]
+YOUNG = P["young"]
 MU_PREP = {"dense": 0.0, "loose": P["mu"]}.get(P["state"])
 if MU_PREP is None:
     raise SystemExit(f"state={P['state']!r}: use 'dense' (compaction without friction) or 'loose' (with mu)")
@@ -141,7 +143,7 @@ def split_box(meta):
 if run.resumed:
     B = run.state["sample"]["bodies"]
 else:
-    key = {k: P[k] for k in ("length", "height", "d50", "spread", "sigma_n", "state", "young_over_sigma", "density",
+    key = {k: P[k] for k in ("length", "height", "d50", "spread", "sigma_n", "state", "young", "density",
                              "damping", "safety", "servo_gain", "servo_integral", "seed", "mu")}
     key["templates"] = [t["hash"] for t in sample.load_templates(P["templates"], 3)]
     meta = sample.cached("direct_shear", key, build)
