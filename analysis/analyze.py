@@ -1,0 +1,180 @@
+"""``scripts/analyze RUN_DIR...``: the micro-mechanics of every snapshot of a run (no YADE).
+
+Writes ``RUN_DIR/analysis.csv``, one row per snapshot: loading variable (``strain``: axial strain,
+or shear displacement / L), p, q and q/p of the contacts' Love-Weber stress (centroid branches;
+2D: in-plane p = (s1 + s2)/2, q = (s1 - s2)/2; 3D: p = tr/3, q = sqrt(3/2 s:s)), the walls' stress
+ratio from the history, the signed anisotropies a_c, a_n, a_t, a_l (tensor estimators; ``*_fit``
+from histogram fits in 2D, with R^2), the SFF predictions (first order and exact), coordination
+(all, without rattlers, mechanical), the strong network's share of contacts and of the deviator,
+the sliding fraction and mean mobilisation, force chains, the force-PDF exponents, the share of
+particle pairs touching through several members, and the localisation since the previous
+snapshot (shear-band inclination and thickness, mean particle rotation). Anisotropies, coordination
+and networks use the merged contact set (one contact per particle pair), stresses the same.
+
+And ``RUN_DIR/analysis.json``: peak and critical state from the history (:mod:`yade_cases.strength`)
+with their sensitivity to the window, the snapshot values at the peak and over the critical window,
+and the SFF's relative error there.
+
+Snapshot k is taken at the first step past k x (final strain / number of snapshots); that is its
+``strain`` here (within one step's increment).
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from shapes import records
+from yade_cases import strength
+
+from . import contacts, fabric, forces, localisation, runs, snapshot, stress
+
+
+def kind(run: dict) -> str:
+    return "biaxial" if "eps1" in run["history"] else "shear"
+
+
+def dimension(run: dict) -> int:
+    return int(run["params"].get("dim", 3))
+
+
+def snapshot_strains(run: dict, n: int) -> np.ndarray:
+    p = run["params"]
+    final = p["strain"] if kind(run) == "biaxial" else p["displacement"]
+    return np.arange(n) * final / p["snapshots"]
+
+
+def _pq(sigma, dim):
+    return stress.p_q(sigma, dim=dim)
+
+
+def snapshot_row(d: dict, dim: int, mu: float) -> dict:
+    """The micro-mechanical state of one snapshot (see the module docstring)."""
+    member = contacts.per_member(d)
+    cs = contacts.merged(member)
+    f = cs["fn"][:, None] * cs["normal"] + cs["ft"]
+    sigma = stress.love_weber(f, cs["branch"], float(d["volume"]))
+    p, q = _pq(sigma, dim)
+    row = {"p": p, "q": q, "stress_ratio_contacts": q / p if p else np.nan,
+           "n_contacts_member": len(member["fn"]), "n_contacts_merged": len(cs["fn"]),
+           "multi_contact_fraction": float(np.mean(cs["multiplicity"] > 1)) if len(cs["fn"]) else 0.0}
+    if dim == 2:
+        a = fabric.anisotropies_2d(cs, sigma)
+        fit = fabric.fourier_fits_2d(cs, sigma)
+        pred = fabric.sff_2d(a)
+        row.update({f"a_{k}_fit": fit[f"a_{k}_signed"] for k in "cntl"})
+        row.update({f"r2_{k}": fit[f"r2_{k}"] for k in "cntl"})
+    else:
+        a = fabric.anisotropies_3d(cs, sigma)
+        pred = fabric.sff_3d(a)
+    row.update({f"a_{k}": a[f"a_{k}_signed"] for k in "cntl"})
+    row.update(pred)
+    row.update(contacts.coordination(cs, d["particle_id"], dim))
+    s = contacts.strong(cs)
+    _, q_strong = _pq(stress.love_weber(f[s], cs["branch"][s], float(d["volume"])), dim)
+    mob = contacts.mobilisation(cs, mu)
+    chains = contacts.force_chains(cs)
+    pdf = forces.pdf(cs["fn"])
+    row.update(strong_fraction=float(s.mean()), strong_deviatoric_share=q_strong / q if q else np.nan,
+               sliding_fraction=contacts.sliding_fraction(cs, mu), mean_mobilisation=float(np.nanmean(mob)),
+               n_chains=chains["n_chains"], chain_particle_fraction=chains["particle_fraction"],
+               chain_mean_particles=chains["mean_particles"], pdf_beta=pdf["beta"], pdf_alpha=pdf["alpha"])
+    return row
+
+
+def localisation_row(d0: dict, d1: dict, dim: int, d50: float) -> dict:
+    """Shear band and rotations between two snapshots (same particles)."""
+    if not np.array_equal(d0["particle_id"], d1["particle_id"]):
+        raise snapshot.SnapshotError("the two snapshots do not hold the same particles")
+    g = localisation.displacement_gradient(d0["particle_pos"], d1["particle_pos"], 3 * d50, dim)
+    e = localisation.deviatoric_strain(g)
+    band = localisation.shear_band(d0["particle_pos"], e, dim)
+    rot = localisation.rotation_increment(d0["particle_ori"], d1["particle_ori"], dim)
+    return {"band_inclination_deg": band["inclination_deg"], "band_thickness_over_d50": band["thickness"] / d50,
+            "mean_abs_rotation": float(np.mean(np.abs(rot))), "mean_incremental_strain": float(np.nanmean(e))}
+
+
+def analyze_run(folder: str | Path) -> tuple[list[dict], dict]:
+    """Rows of ``analysis.csv`` and the dict of ``analysis.json`` for one run folder."""
+    folder = Path(folder)
+    run = runs.load(folder)
+    snaps = sorted(folder.glob("snap_*.npz"))
+    if not snaps:
+        raise runs.RunError(f"{folder}: no snapshots (snap_XXX.npz); the run wrote none")
+    dim, mu, d50 = dimension(run), float(run["params"]["mu"]), float(run["params"]["d50"])
+    h = run["history"]
+    x_hist = h["eps1"] if kind(run) == "biaxial" else h["x"]
+    strains = snapshot_strains(run, len(snaps))
+    rows, prev = [], None
+    for k, path in enumerate(snaps):
+        d = snapshot.load(path)
+        row = {"snapshot": path.name, "strain": strains[k]}
+        j = int(np.argmin(np.abs(x_hist - strains[k])))
+        row["stress_ratio_walls"] = float(h["stress_ratio"][j])
+        row.update(snapshot_row(d, dim, mu))
+        row.update(localisation_row(prev, d, dim, d50) if prev is not None else
+                   {"band_inclination_deg": np.nan, "band_thickness_over_d50": np.nan, "mean_abs_rotation": np.nan,
+                    "mean_incremental_strain": np.nan})
+        rows.append(row)
+        prev = d
+    return rows, summary(run, rows, x_hist)
+
+
+def summary(run: dict, rows: list[dict], x_hist: np.ndarray) -> dict:
+    """Peak and critical state, window sensitivity, and the snapshot values there."""
+    h = run["history"]
+    vol = h["eps_v"] if kind(run) == "biaxial" else h["dilation"]
+    base = strength.summarise(x_hist, h["stress_ratio"], vol, kind(run))
+    windows = {}
+    for width in (0.05, 0.1, 0.2):
+        for rate in (0.005, 0.01, 0.02):
+            a, b, reached = strength.critical_window(x_hist, h["stress_ratio"], vol, rate=rate,
+                                                     width=max(3, int(width * len(x_hist))))
+            m = float(np.mean(h["stress_ratio"][a:b]))
+            windows[f"width{width:g}_rate{rate:g}"] = {
+                "critical_friction_deg": math.degrees(math.asin(min(1, m)) if kind(run) == "biaxial" else math.atan(m)),
+                "reached": reached}
+    phis = [w["critical_friction_deg"] for w in windows.values()]
+    strains = np.array([r["strain"] for r in rows])
+    peak_row = rows[int(np.argmin(np.abs(strains - base["peak_at"])))]
+    lo, hi = base["critical_window"]
+    crit_rows = [r for r in rows if lo - 1e-12 <= r["strain"] <= hi + 1e-12] or [rows[-1]]
+    keys = [k for k, v in rows[0].items() if isinstance(v, (int, float, np.floating, np.integer))]
+    crit = {k: float(np.nanmean([r[k] for r in crit_rows])) for k in keys}
+
+    def sff_error(r):
+        m = r["stress_ratio_contacts"]
+        return {k: (r[k] - m) / m for k in ("sff_first_order", "sff_exact")}
+
+    return {**base, "critical_window_sensitivity": windows,
+            "critical_friction_spread_deg": float(max(phis) - min(phis)),
+            "at_peak": {k: float(peak_row[k]) for k in keys}, "at_critical": crit,
+            "sff_relative_error_at_peak": sff_error(peak_row), "sff_relative_error_at_critical": sff_error(crit),
+            "n_snapshots": len(rows)}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="scripts/analyze", description=__doc__.splitlines()[0])
+    ap.add_argument("run_dirs", nargs="+")
+    a = ap.parse_args(argv)
+    failed = 0
+    for folder in map(Path, a.run_dirs):
+        try:
+            rows, summ = analyze_run(folder)
+        except (runs.RunError, snapshot.SnapshotError) as err:
+            print(f"[analyze] {err}", file=sys.stderr)
+            failed += 1
+            continue
+        records.write_csv(folder / "analysis.csv", rows)
+        records.write_json(folder / "analysis.json", summ)
+        print(f"[analyze] {folder}: {len(rows)} snapshots; SFF error at peak "
+              f"{summ['sff_relative_error_at_peak']['sff_exact']:+.3f} (exact), at critical "
+              f"{summ['sff_relative_error_at_critical']['sff_exact']:+.3f}", file=sys.stderr)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,159 @@
+"""Contact sets of a snapshot: per member or merged per particle pair, coordination, rattlers,
+strong network, mobilisation, force chains (numpy only; no YADE).
+
+A contact set is a dict of arrays: ``pairs`` (C, 2) particle ids, ``normal`` (C, 3) unit, from
+particle 1 to particle 2, ``fn`` (C,) normal force (compression positive, N), ``ft`` (C, 3)
+tangential force on particle 2 (N), ``branch`` (C, 3) from particle 1's centroid to particle 2's
+(m). The force particle 1 exerts on particle 2 is ``fn n + ft``.
+
+Two clumps may touch through several member spheres. :func:`per_member` keeps every sphere
+contact; :func:`merged` makes one contact per particle pair: the summed force, the force-weighted
+mean normal (normalised), ``fn`` and ``ft`` the summed force's parts along and across it, and the
+pair's branch. Where no pair touches twice the two sets are the same.
+
+Conventions: SI units, compression positive; axes as in the scene (2D: the x-y plane).
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+
+def per_member(d: dict) -> dict:
+    """Every sphere-sphere contact of a snapshot (``analysis.snapshot.load``) as a contact set."""
+    return {"pairs": d["contact_particles"].astype(int), "normal": d["contact_normal"], "fn": d["contact_fn"],
+            "ft": d["contact_fs"], "branch": d["contact_branch"]}
+
+
+def merged(cs: dict) -> dict:
+    """One contact per particle pair (forces summed), see the module docstring."""
+    pairs = np.sort(cs["pairs"], axis=1)
+    flip = pairs[:, 0] != cs["pairs"][:, 0]  # orient every contact from the smaller id to the larger
+    sign = np.where(flip, -1.0, 1.0)[:, None]
+    force = sign * (cs["fn"][:, None] * cs["normal"] + cs["ft"])  # on the larger id
+    normal, branch = sign * cs["normal"], sign * cs["branch"]
+    keys, inv = np.unique(pairs, axis=0, return_inverse=True)
+    inv = inv.ravel()
+    n_pairs = len(keys)
+    f_sum = np.zeros((n_pairs, 3))
+    n_sum = np.zeros((n_pairs, 3))
+    b = np.zeros((n_pairs, 3))
+    np.add.at(f_sum, inv, force)
+    np.add.at(n_sum, inv, np.maximum(cs["fn"], 0)[:, None] * normal + 1e-300 * normal)
+    b[inv] = branch
+    n_hat = n_sum / np.linalg.norm(n_sum, axis=1, keepdims=True)
+    fn = np.einsum("ci,ci->c", f_sum, n_hat)
+    return {"pairs": keys, "normal": n_hat, "fn": fn, "ft": f_sum - fn[:, None] * n_hat, "branch": b,
+            "multiplicity": np.bincount(inv, minlength=n_pairs)}
+
+
+def _index(particle_ids: np.ndarray, ids: np.ndarray) -> np.ndarray:
+    """Positions of ``ids`` in the sorted array ``particle_ids`` (an id not in it is an error)."""
+    k = np.searchsorted(particle_ids, ids)
+    if np.any(k >= len(particle_ids)) or np.any(particle_ids[np.minimum(k, len(particle_ids) - 1)] != ids):
+        raise ValueError("a contact names a particle that is not in particle_ids")
+    return k
+
+
+def _pair_index(cs: dict, particle_ids: np.ndarray, load_bearing: bool = False) -> np.ndarray:
+    """Distinct touching pairs as positions in ``particle_ids``, (K, 2)."""
+    pairs = cs["pairs"][cs["fn"] > 0] if load_bearing else cs["pairs"]
+    pairs = np.unique(np.sort(pairs, axis=1), axis=0).reshape(-1, 2)
+    return _index(particle_ids, pairs.ravel()).reshape(-1, 2)
+
+
+def contacts_per_particle(cs: dict, particle_ids: np.ndarray) -> np.ndarray:
+    """Number of distinct touching partners of each particle, (P,) in the order of the sorted
+    ``particle_ids``."""
+    return np.bincount(_pair_index(cs, particle_ids).ravel(), minlength=len(particle_ids))
+
+
+def rattlers(cs: dict, particle_ids: np.ndarray, dim: int) -> np.ndarray:
+    """Boolean (P,): particles with fewer than dim + 1 load-bearing partners, removed iteratively
+    (removing one can make its neighbours rattlers)."""
+    a = _pair_index(cs, particle_ids, load_bearing=True)
+    out = np.zeros(len(particle_ids), bool)
+    while True:
+        live = ~out[a[:, 0]] & ~out[a[:, 1]]
+        count = np.bincount(a[live].ravel(), minlength=len(particle_ids))
+        new = (count < dim + 1) & ~out
+        if not new.any():
+            return out
+        out |= new
+
+
+def coordination(cs: dict, particle_ids: np.ndarray, dim: int) -> dict:
+    """Coordination numbers: ``z`` = 2 C / P (distinct pairs), ``z_no_rattlers`` (rattlers and their
+    contacts removed), ``z_mechanical`` = (2 C - P1) / (P - P0 - P1) (Thornton 2000; P0, P1 particles
+    with 0 or 1 partner), ``rattler_fraction``."""
+    a = _pair_index(cs, particle_ids)
+    n_per = np.bincount(a.ravel(), minlength=len(particle_ids))
+    c, p = len(a), len(particle_ids)
+    r = rattlers(cs, particle_ids, dim)
+    keep = ~r[a[:, 0]] & ~r[a[:, 1]]
+    p0, p1 = int(np.sum(n_per == 0)), int(np.sum(n_per == 1))
+    return {"z": 2 * c / p, "z_no_rattlers": 2 * keep.sum() / max(1, p - r.sum()),
+            "z_mechanical": (2 * c - p1) / max(1, p - p0 - p1), "rattler_fraction": float(r.mean())}
+
+
+def strong(cs: dict) -> np.ndarray:
+    """Boolean (C,): the strong network, f_n > <f_n> (Radjai et al. 1998)."""
+    return cs["fn"] > cs["fn"].mean()
+
+
+def mobilisation(cs: dict, mu: float) -> np.ndarray:
+    """Mobilisation index |f_t| / (mu f_n), (C,); 1 at sliding, NaN where f_n <= 0."""
+    fn = np.where(cs["fn"] > 0, cs["fn"], np.nan)
+    return np.linalg.norm(cs["ft"], axis=1) / (mu * fn)
+
+
+def sliding_fraction(cs: dict, mu: float, tol: float = 1e-3) -> float:
+    """Share of contacts at the Coulomb limit (mobilisation >= 1 - tol)."""
+    m = mobilisation(cs, mu)
+    return float(np.mean(np.nan_to_num(m) >= 1 - tol))
+
+
+def force_chains(cs: dict, max_angle_deg: float = 45.0, min_particles: int = 3) -> dict:
+    """Force chains: particles joined by strong contacts that continue in a straight line.
+
+    Two strong contacts of one particle belong to the same chain when their branch vectors leaving
+    that particle are within ``max_angle_deg`` of being opposite. Chains are the connected groups
+    of strong contacts so linked, kept when they join at least ``min_particles`` particles.
+    Returns ``n_chains``, ``mean_particles``, ``max_particles`` and ``particle_fraction`` (of the
+    particles of the strong network that are in a chain), and ``chains`` (list of particle-id arrays).
+    """
+    s = np.flatnonzero(strong(cs))
+    pairs, br = cs["pairs"][s], cs["branch"][s]
+    ends = np.concatenate([pairs[:, 0], pairs[:, 1]])  # particle at each end of each strong contact
+    out_dir = np.concatenate([br, -br])  # branch leaving that particle
+    out_dir = out_dir / np.linalg.norm(out_dir, axis=1, keepdims=True)
+    edge = np.concatenate([np.arange(len(s)), np.arange(len(s))])
+    order = np.argsort(ends, kind="stable")
+    ends, out_dir, edge = ends[order], out_dir[order], edge[order]
+    starts = np.flatnonzero(np.r_[True, ends[1:] != ends[:-1]])
+    bounds = np.r_[starts, len(ends)]
+    cos_max = -np.cos(np.radians(max_angle_deg))
+    rows, cols = [], []
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        if b - a < 2:
+            continue
+        dots = out_dir[a:b] @ out_dir[a:b].T
+        i, j = np.nonzero(np.triu(dots <= cos_max, 1))
+        rows.append(edge[a:b][i])
+        cols.append(edge[a:b][j])
+    rows = np.concatenate(rows) if rows else np.zeros(0, int)
+    cols = np.concatenate(cols) if cols else np.zeros(0, int)
+    g = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(len(s), len(s)))
+    _, label = connected_components(g, directed=False)
+    chains = []
+    for k in np.unique(label):
+        members = np.unique(pairs[label == k])
+        if len(members) >= min_particles:
+            chains.append(members)
+    in_strong = np.unique(pairs)
+    n_in = len(np.unique(np.concatenate(chains))) if chains else 0
+    sizes = [len(c) for c in chains]
+    return {"n_chains": len(chains), "mean_particles": float(np.mean(sizes)) if sizes else 0.0,
+            "max_particles": int(max(sizes)) if sizes else 0,
+            "particle_fraction": n_in / len(in_strong) if len(in_strong) else 0.0, "chains": chains}

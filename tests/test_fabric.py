@@ -1,0 +1,120 @@
+"""Fabric and force anisotropies on constructed contact sets with known answers, and the SFF relation."""
+import numpy as np
+import pytest
+
+from analysis import contacts, fabric, stress
+
+
+def drawn_2d(a_c, a_n, a_t, a_l, n=200_000, theta_0=0.0, seed=0):
+    """Contacts whose normals follow E(theta) and whose forces and lengths follow the module's laws,
+    all with major direction theta_0 (rejection sampling, seeded)."""
+    rng = np.random.default_rng(seed)
+    th = rng.uniform(0, 2 * np.pi, 3 * n)
+    keep = rng.uniform(0, 1 + abs(a_c), 3 * n) < 1 + a_c * np.cos(2 * (th - theta_0))
+    th = th[keep][:n]
+    nrm = np.column_stack([np.cos(th), np.sin(th), np.zeros_like(th)])
+    t = np.column_stack([-np.sin(th), np.cos(th), np.zeros_like(th)])
+    f0, l0 = 10.0, 1e-3
+    fn = f0 * (1 + a_n * np.cos(2 * (th - theta_0)))
+    ft = -f0 * a_t * np.sin(2 * (th - theta_0))
+    length = l0 * (1 + a_l * np.cos(2 * (th - theta_0)))
+    return {"pairs": np.column_stack([np.arange(len(th)), np.arange(len(th)) + len(th)]), "normal": nrm, "fn": fn,
+            "ft": ft[:, None] * t, "branch": length[:, None] * nrm}
+
+
+def lw(cs):
+    return stress.love_weber(cs["fn"][:, None] * cs["normal"] + cs["ft"], cs["branch"], 1.0)
+
+
+def test_isotropic_normals_have_no_deviatoric_fabric():
+    cs = drawn_2d(0, 0, 0, 0, n=100_000)
+    sigma = lw(cs)
+    for est in (fabric.anisotropies_2d(cs, sigma), fabric.fourier_fits_2d(cs, sigma)):
+        for k in ("a_c", "a_n", "a_t", "a_l"):
+            assert abs(est[k]) < 0.02  # sampling noise ~ 2 / sqrt(n)
+
+
+@pytest.mark.parametrize("theta_0", [0.0, 0.7])
+def test_known_anisotropies_are_recovered_by_both_estimators(theta_0):
+    known = {"a_c": 0.3, "a_n": 0.4, "a_t": 0.1, "a_l": 0.05}
+    cs = drawn_2d(*known.values(), theta_0=theta_0)
+    sigma = lw(cs)
+    tensor, fit = fabric.anisotropies_2d(cs, sigma), fabric.fourier_fits_2d(cs, sigma)
+    for k, v in known.items():
+        # statistical tolerance: a few standard errors of 200 000 contacts (~0.005), plus the
+        # binning bias of the histogram fit (18 bins: sinc(pi/18) ~ 0.5 %)
+        assert tensor[k] == pytest.approx(v, abs=0.01), k
+        assert fit[k] == pytest.approx(v, abs=0.01), k
+        assert tensor[f"{k}_signed"] == pytest.approx(v, abs=0.01)
+    assert tensor["theta_c"] % np.pi == pytest.approx(theta_0, abs=0.02)
+    assert fit["r2_c"] > 0.95 and fit["r2_n"] > 0.99 and fit["r2_t"] > 0.95
+    assert tensor["f0"] == pytest.approx(10.0, rel=0.01) and fit["f0"] == pytest.approx(10.0, rel=0.01)
+
+
+def test_sff_exact_form_matches_the_stress_of_the_constructed_set():
+    known = (0.3, 0.4, 0.1, 0.05)
+    cs = drawn_2d(*known)
+    sigma = lw(cs)
+    p, q = stress.p_q(sigma, dim=2)
+    pred = fabric.sff_2d(fabric.anisotropies_2d(cs, sigma))
+    assert pred["sff_exact"] == pytest.approx(q / p, rel=0.02)
+    assert pred["sff_first_order"] == pytest.approx(0.4, abs=0.005)  # (a_c + a_n + a_t) / 2, sampling noise
+    c, n, t, l_ = known
+    exact = ((c + n + t + l_) / 2 + c * l_ * (3 * n + t) / 8) / (1 + (c * n + c * l_ + n * l_) / 2)
+    assert q / p == pytest.approx(exact, rel=0.02)  # the closed form on the known values
+
+
+def test_3d_axisymmetric_fabric_and_sff():
+    """Normals from E(n) = (1 + a_ij n_i n_j) / 4 pi with a = a_c diag(2/3, -1/3, -1/3), i.e.
+    1 + a_c (n_x^2 - 1/3), drawn by rejection; normal forces f0 (1 + a_n (n_x^2 - 1/3))."""
+    rng = np.random.default_rng(1)
+    v = rng.normal(size=(600_000, 3))
+    v /= np.linalg.norm(v, axis=1, keepdims=True)
+    a_c, a_n = 0.4, 0.3
+    keep = rng.uniform(0, 1 + 2 * a_c / 3, len(v)) < 1 + a_c * (v[:, 0] ** 2 - 1 / 3)
+    n = v[keep][:200_000]
+    fn = 5.0 * (1 + a_n * (n[:, 0] ** 2 - 1 / 3))
+    cs = {"pairs": np.zeros((len(n), 2), int), "normal": n, "fn": fn, "ft": np.zeros_like(n), "branch": 1e-3 * n}
+    sigma = lw(cs)
+    est = fabric.anisotropies_3d(cs, sigma)
+    assert est["a_c_signed"] == pytest.approx(a_c, abs=0.02)  # a few standard errors of 200 000 normals
+    assert est["a_n_signed"] == pytest.approx(a_n, abs=0.02)
+    assert abs(est["a_t_signed"]) < 1e-12
+    p, q = stress.p_q(sigma, dim=3)
+    assert fabric.sff_3d(est)["sff_first_order"] == pytest.approx(q / p, rel=0.05)  # first order in a
+
+
+def test_merged_and_per_member_agree_where_no_pair_touches_twice():
+    cs = drawn_2d(0.2, 0.1, 0.05, 0.0, n=2000)
+    m = contacts.merged(cs)
+    assert np.all(m["multiplicity"] == 1) and len(m["fn"]) == 2000
+    order = np.argsort(cs["pairs"][:, 0])
+    np.testing.assert_allclose(m["fn"], cs["fn"][order], rtol=1e-12)
+    np.testing.assert_allclose(lw(m), lw(cs), rtol=1e-12, atol=1e-15)
+
+
+def test_two_contacts_of_one_pair_merge_into_one():
+    cs = {"pairs": np.array([[1, 2], [2, 1], [1, 3]]), "normal": np.array([[1.0, 0, 0], [-1.0, 0, 0], [0, 1.0, 0]]),
+          "fn": np.array([2.0, 1.0, 4.0]), "ft": np.array([[0, 0.5, 0], [0, 0.25, 0], [0.0, 0, 0]]),
+          "branch": np.array([[1e-3, 0, 0], [-1e-3, 0, 0], [0, 1e-3, 0]])}
+    m = contacts.merged(cs)
+    assert m["pairs"].tolist() == [[1, 2], [1, 3]] and m["multiplicity"].tolist() == [2, 1]
+    assert m["fn"][0] == pytest.approx(3.0) and np.allclose(m["ft"][0], [0, 0.25, 0])  # 0.5 - 0.25 (flipped)
+    np.testing.assert_allclose(lw(m), lw(cs), rtol=1e-12)  # merging keeps the stress
+
+
+def test_coordination_rattlers_and_chains_of_a_constructed_network():
+    # a straight chain 0-1-2-3 under strong forces, a triangle 4-5-6 (weak), particle 7 alone
+    pairs = np.array([[0, 1], [1, 2], [2, 3], [4, 5], [5, 6], [4, 6]])
+    br = np.array([[1, 0, 0], [1, 0, 0], [1, 0.1, 0], [1, 0, 0], [-0.5, 0.8, 0], [0.5, 0.8, 0]], float) * 1e-3
+    cs = {"pairs": pairs, "normal": br / np.linalg.norm(br, axis=1, keepdims=True), "branch": br,
+          "fn": np.array([10.0, 10, 10, 1, 1, 1]), "ft": np.zeros((6, 3))}
+    ids = np.arange(8)
+    z = contacts.coordination(cs, ids, dim=2)
+    assert z["z"] == pytest.approx(12 / 8)
+    # every particle has fewer than 3 partners: all are rattlers in 2D
+    assert z["rattler_fraction"] == 1.0
+    assert z["z_mechanical"] == pytest.approx((12 - 2) / (8 - 1 - 2))
+    ch = contacts.force_chains(cs)
+    assert ch["n_chains"] == 1 and ch["max_particles"] == 4 and ch["particle_fraction"] == 1.0
+    assert contacts.sliding_fraction({**cs, "ft": np.array([[0, 5.0, 0]] * 3 + [[0, 0.1, 0]] * 3)}, mu=0.5) == 0.5
