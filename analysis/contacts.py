@@ -33,8 +33,7 @@ def merged(cs: dict) -> dict:
     sign = np.where(flip, -1.0, 1.0)[:, None]
     force = sign * (cs["fn"][:, None] * cs["normal"] + cs["ft"])  # on the larger id
     normal, branch = sign * cs["normal"], sign * cs["branch"]
-    keys, inv = np.unique(pairs, axis=0, return_inverse=True)
-    inv = inv.ravel()
+    keys, inv = _unique_rows(pairs)
     n_pairs = len(keys)
     f_sum = np.zeros((n_pairs, 3))
     n_sum = np.zeros((n_pairs, 3))
@@ -48,6 +47,14 @@ def merged(cs: dict) -> dict:
             "multiplicity": np.bincount(inv, minlength=n_pairs)}
 
 
+def _unique_rows(pairs: np.ndarray):
+    """Unique rows of an integer (C, 2) array (sorted) and the inverse, through one int64 key."""
+    pairs = np.asarray(pairs, np.int64).reshape(-1, 2)
+    base = int(pairs.max()) + 1 if len(pairs) else 1
+    keys, inv = np.unique(pairs[:, 0] * base + pairs[:, 1], return_inverse=True)
+    return np.column_stack([keys // base, keys % base]), inv.ravel()
+
+
 def _index(particle_ids: np.ndarray, ids: np.ndarray) -> np.ndarray:
     """Positions of ``ids`` in the sorted array ``particle_ids`` (an id not in it is an error)."""
     k = np.searchsorted(particle_ids, ids)
@@ -59,7 +66,7 @@ def _index(particle_ids: np.ndarray, ids: np.ndarray) -> np.ndarray:
 def _pair_index(cs: dict, particle_ids: np.ndarray, load_bearing: bool = False) -> np.ndarray:
     """Distinct touching pairs as positions in ``particle_ids``, (K, 2)."""
     pairs = cs["pairs"][cs["fn"] > 0] if load_bearing else cs["pairs"]
-    pairs = np.unique(np.sort(pairs, axis=1), axis=0).reshape(-1, 2)
+    pairs = _unique_rows(np.sort(pairs, axis=1))[0]
     return _index(particle_ids, pairs.ravel()).reshape(-1, 2)
 
 
@@ -71,16 +78,23 @@ def contacts_per_particle(cs: dict, particle_ids: np.ndarray) -> np.ndarray:
 
 def rattlers(cs: dict, particle_ids: np.ndarray, dim: int) -> np.ndarray:
     """Boolean (P,): particles with fewer than dim + 1 load-bearing partners, removed iteratively
-    (removing one can make its neighbours rattlers)."""
+    (removing one can make its neighbours rattlers): the complement of the (dim + 1)-core of the
+    contact graph, peeled front by front."""
     a = _pair_index(cs, particle_ids, load_bearing=True)
-    out = np.zeros(len(particle_ids), bool)
-    while True:
-        live = ~out[a[:, 0]] & ~out[a[:, 1]]
-        count = np.bincount(a[live].ravel(), minlength=len(particle_ids))
-        new = (count < dim + 1) & ~out
-        if not new.any():
-            return out
-        out |= new
+    n = len(particle_ids)
+    adj = coo_matrix((np.ones(2 * len(a)), (np.r_[a[:, 0], a[:, 1]], np.r_[a[:, 1], a[:, 0]])), shape=(n, n)).tocsr()
+    indptr, indices = adj.indptr, adj.indices
+    count = np.diff(indptr)
+    out = np.zeros(n, bool)
+    new = np.flatnonzero(count < dim + 1)
+    while new.size:
+        out[new] = True
+        starts, lens = indptr[new], indptr[new + 1] - indptr[new]
+        nb = indices[np.repeat(starts - np.cumsum(np.r_[0, lens[:-1]]), lens) + np.arange(lens.sum())]
+        np.subtract.at(count, nb, 1)
+        cand = np.unique(nb)
+        new = cand[(count[cand] < dim + 1) & ~out[cand]]
+    return out
 
 
 def coordination(cs: dict, particle_ids: np.ndarray, dim: int) -> dict:
@@ -131,29 +145,27 @@ def force_chains(cs: dict, max_angle_deg: float = 45.0, min_particles: int = 3) 
     edge = np.concatenate([np.arange(len(s)), np.arange(len(s))])
     order = np.argsort(ends, kind="stable")
     ends, out_dir, edge = ends[order], out_dir[order], edge[order]
-    starts = np.flatnonzero(np.r_[True, ends[1:] != ends[:-1]])
-    bounds = np.r_[starts, len(ends)]
     cos_max = -np.cos(np.radians(max_angle_deg))
     rows, cols = [], []
-    for a, b in zip(bounds[:-1], bounds[1:]):
-        if b - a < 2:
-            continue
-        dots = out_dir[a:b] @ out_dir[a:b].T
-        i, j = np.nonzero(np.triu(dots <= cos_max, 1))
-        rows.append(edge[a:b][i])
-        cols.append(edge[a:b][j])
+    for offset in range(1, len(ends)):  # every two strong contacts of one particle (groups are small)
+        same = np.flatnonzero(ends[offset:] == ends[:-offset])
+        if not same.size:
+            break
+        straight = np.einsum("ci,ci->c", out_dir[same], out_dir[same + offset]) <= cos_max
+        rows.append(edge[same[straight]])
+        cols.append(edge[same[straight] + offset])
     rows = np.concatenate(rows) if rows else np.zeros(0, int)
     cols = np.concatenate(cols) if cols else np.zeros(0, int)
     g = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(len(s), len(s)))
     _, label = connected_components(g, directed=False)
-    chains = []
-    for k in np.unique(label):
-        members = np.unique(pairs[label == k])
-        if len(members) >= min_particles:
-            chains.append(members)
-    in_strong = np.unique(pairs)
-    n_in = len(np.unique(np.concatenate(chains))) if chains else 0
-    sizes = [len(c) for c in chains]
-    return {"n_chains": len(chains), "mean_particles": float(np.mean(sizes)) if sizes else 0.0,
-            "max_particles": int(max(sizes)) if sizes else 0,
-            "particle_fraction": n_in / len(in_strong) if len(in_strong) else 0.0, "chains": chains}
+    # particles of each chain: unique (label, particle) couples
+    lab_part = _unique_rows(np.column_stack([np.repeat(label, 2), pairs.ravel()]))[0]
+    sizes = np.bincount(lab_part[:, 0], minlength=label.max() + 1 if len(label) else 0)
+    keep = np.flatnonzero(sizes >= min_particles)
+    in_chain = np.isin(lab_part[:, 0], keep)
+    chains = np.split(lab_part[in_chain, 1], np.flatnonzero(np.diff(lab_part[in_chain, 0])) + 1) if in_chain.any() else []
+    n_strong_particles = len(np.unique(pairs))
+    n_in = len(np.unique(lab_part[in_chain, 1]))
+    return {"n_chains": len(keep), "mean_particles": float(sizes[keep].mean()) if keep.size else 0.0,
+            "max_particles": int(sizes[keep].max()) if keep.size else 0,
+            "particle_fraction": n_in / n_strong_particles if n_strong_particles else 0.0, "chains": chains}

@@ -118,3 +118,15 @@ def test_coordination_rattlers_and_chains_of_a_constructed_network():
     ch = contacts.force_chains(cs)
     assert ch["n_chains"] == 1 and ch["max_particles"] == 4 and ch["particle_fraction"] == 1.0
     assert contacts.sliding_fraction({**cs, "ft": np.array([[0, 5.0, 0]] * 3 + [[0, 0.1, 0]] * 3)}, mu=0.5) == 0.5
+
+
+def test_rattlers_are_peeled_in_cascade():
+    # K4 on 0-3 (three partners each: the 2D core), 4 touches 0 and 1, 5 touches 4, 6 touches 4, 5 and 0:
+    # 4 (two partners) goes first, then 5 and 6 lose theirs; the core stays
+    pairs = np.array([[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3], [4, 0], [4, 1], [5, 4], [6, 4], [6, 5], [6, 0]])
+    cs = {"pairs": pairs, "fn": np.ones(len(pairs))}
+    r = contacts.rattlers(cs, np.arange(7), dim=2)
+    assert r.tolist() == [False] * 4 + [True] * 3
+    assert contacts.rattlers({**cs, "fn": np.r_[np.ones(6), np.zeros(6)]}, np.arange(7), dim=2)[4:].all()
+    # in 3D every particle needs four partners: K4 alone is not enough
+    assert contacts.rattlers(cs, np.arange(7), dim=3).all()
