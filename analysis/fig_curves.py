@@ -1,0 +1,26 @@
+"""Stress ratio and volume change against the loading variable, one curve per run."""
+import sys
+
+from .figures import label, main, plt
+
+
+def build(study):
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
+    rows = []
+    for r in study:
+        h = r["history"]
+        biax = "eps1" in h
+        x, v = (h["eps1"], h["eps_v"]) if biax else (h["x"], h["dilation"])
+        a.plot(x, h["stress_ratio"], lw=1, label=label(r))
+        b.plot(x, v, lw=1)
+        rows += [{"run": r["name"], "x": xi, "stress_ratio": si, "volume": vi} for xi, si, vi in zip(x, h["stress_ratio"], v)]
+    a.set(xlabel="axial strain" if biax else "shear displacement / L",
+          ylabel="(s1 - s3) / (s1 + s3)" if biax else "tau / sigma_n")
+    b.set(xlabel=a.get_xlabel(), ylabel="volumetric strain (contraction +)" if biax else "vertical displacement / L (dilation +)")
+    a.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    return fig, rows
+
+
+if __name__ == "__main__":
+    sys.exit(main("curves", __doc__, build))

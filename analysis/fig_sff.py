@@ -1,0 +1,38 @@
+"""SFF accuracy: predicted q/p (first order and exact) against the contacts' q/p along each test,
+and the relative error at peak and critical state per run."""
+import sys
+
+import numpy as np
+
+from .figures import label, main, plt
+
+
+def build(study):
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.4))
+    rows = []
+    for r in study:
+        an = r["analysis"]
+        line, = a.plot(an["stress_ratio_contacts"], an["sff_exact"], "o", ms=3, label=label(r))
+        a.plot(an["stress_ratio_contacts"], an["sff_first_order"], "x", ms=3, color=line.get_color())
+        s = r["analysis_summary"]
+        rows.append({"run": r["name"], **{f"{k}_at_{w}": s[f"sff_relative_error_at_{w}"][k]
+                                          for k in ("sff_first_order", "sff_exact") for w in ("peak", "critical")}})
+    top = max(max(np.nanmax(r["analysis"]["stress_ratio_contacts"]) for r in study), 0.1)
+    a.plot([0, top], [0, top], "k-", lw=0.8)
+    a.fill_between([0, top], [0, 0.9 * top], [0, 1.1 * top], color="0.9")
+    a.set(xlabel="q/p of the contacts (Love-Weber)", ylabel="SFF prediction (o exact, x first order)")
+    a.legend(fontsize=6)
+    x = np.arange(len(rows))
+    for k, (key, mark) in enumerate((("sff_exact_at_peak", "o"), ("sff_exact_at_critical", "s"),
+                                     ("sff_first_order_at_peak", "^"), ("sff_first_order_at_critical", "v"))):
+        b.plot(x, [100 * r[key] for r in rows], mark, label=key.replace("_", " "))
+    b.axhspan(-10, 10, color="0.9")
+    b.set_xticks(x, [label({"name": r["run"]}) for r in rows], rotation=45, fontsize=7)
+    b.set(ylabel="relative error (%)")
+    b.legend(fontsize=7)
+    fig.tight_layout()
+    return fig, rows
+
+
+if __name__ == "__main__":
+    sys.exit(main("sff", __doc__, build))
