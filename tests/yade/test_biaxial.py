@@ -71,9 +71,15 @@ def test_tiny_biaxial_of_discs(discs):
     assert sigma[0, 0] == pytest.approx(h[-1]["sxx"], rel=0.03)
 
 
-def test_disc_clumps_of_the_rhombus_are_stronger_than_discs(tmp_path, samples, discs):
-    res, run = biaxial(tmp_path, samples, "tiny_rhombus")
+@pytest.fixture(scope="module")
+def rhombus(tmp_path_factory, samples):
+    res, run = biaxial(tmp_path_factory.mktemp("runs"), samples, "tiny_rhombus")
     assert res.returncode == 0, res.stdout[-3000:]
+    return run
+
+
+def test_disc_clumps_of_the_rhombus_are_stronger_than_discs(rhombus, discs):
+    run = rhombus
     summary = json.loads((run / "summary.json").read_text())
     disc = json.loads((discs / "summary.json").read_text())
     assert summary["status"] == "done" and summary["sigma3_max_error"] < 0.01
@@ -130,3 +136,32 @@ def test_an_extreme_run_stops_by_its_guard_and_keeps_its_last_good_state(tmp_pat
     assert summary["status"].startswith("stopped at iteration") and "exceeds the limit" in summary["status"]
     ck = json.loads((run / "checkpoint.json").read_text())
     assert (run / ck["state_file"]).is_file() and snapshot.load(run / ck["state_file"].replace(".yade.gz", ".npz"))
+
+
+def test_analysis_and_figures_of_the_tiny_runs(tmp_path, discs, rhombus):
+    """scripts/analyze writes the contract's columns; the exact 2D SFF form is within 10 % of the
+    contacts' q/p at every snapshot past the start; every figure script writes its figure."""
+    import subprocess
+    study = tmp_path / "study"
+    for src, name in ((discs, "circular_100kPa"), (rhombus, "rhombus_100kPa")):
+        shutil.copytree(src, study / name)
+    res = subprocess.run([str(REPO / "scripts/figures"), str(study), "--out", str(tmp_path / "out"),
+                          "curves", "friction_vs_shape", "anisotropies", "sff", "force_pdf", "strong_network", "localisation"],
+                         capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    for name in ("circular_100kPa", "rhombus_100kPa"):
+        rows = rows_of(study / name / "analysis.csv")
+        assert {"strain", "p", "q", "stress_ratio_contacts", "a_c", "a_n", "a_t", "a_l", "sff_first_order", "sff_exact",
+                "z", "strong_fraction", "sliding_fraction"} <= set(rows[0])
+        for r in rows[1:]:
+            assert r["sff_exact"] == pytest.approx(r["stress_ratio_contacts"], rel=0.1)
+        a = json.loads((study / name / "analysis.json").read_text())
+        # from the history as written (10 significant digits), the same as the scene's summary
+        assert a["peak_friction_deg"] == pytest.approx(json.loads((study / name / "summary.json").read_text())["peak_friction_deg"], rel=1e-8)
+    manifest = json.loads((tmp_path / "out" / "manifest.json").read_text())
+    assert len(manifest) == 7 and all((tmp_path / "out" / k).stat().st_size > 5000 for k in manifest)
+
+
+def rows_of(path):
+    with open(path) as f:
+        return [{k: (float(v) if k != "snapshot" else v) for k, v in r.items()} for r in csv.DictReader(f)]
