@@ -3,7 +3,7 @@
 Writes ``RUN_DIR/analysis.csv``, one row per snapshot: loading variable (``strain``: axial strain,
 or shear displacement / L), p, q and q/p of the contacts' Love-Weber stress (centroid branches;
 2D: in-plane p = (s1 + s2)/2, q = (s1 - s2)/2; 3D: p = tr/3, q = sqrt(3/2 s:s)), the walls' stress
-ratio from the history, the signed anisotropies a_c, a_n, a_t, a_l (tensor estimators; ``*_fit``
+ratio from the history, the major principal stress direction, the signed anisotropies a_c, a_n, a_t, a_l (tensor estimators; ``*_fit``
 from histogram fits in 2D, with R^2), the SFF predictions (first order and exact), coordination
 (all, without rattlers, mechanical), the strong network's share of contacts and of the deviator,
 the sliding fraction and mean mobilisation, force chains, the force-PDF exponents, the share of
@@ -51,6 +51,16 @@ def _pq(sigma, dim):
     return stress.p_q(sigma, dim=dim)
 
 
+def principal_direction_deg(sigma: np.ndarray, dim: int) -> float:
+    """Direction of the major principal stress: 2D, degrees from x in [0, 180); 3D, degrees from
+    the x axis (the shear direction of the direct shear box) in [0, 90]."""
+    if dim == 2:
+        w, v = np.linalg.eigh(0.5 * (sigma[:2, :2] + sigma[:2, :2].T))
+        return float(np.degrees(np.arctan2(v[1, 1], v[0, 1])) % 180)
+    w, v = np.linalg.eigh(0.5 * (sigma + sigma.T))
+    return float(np.degrees(np.arccos(abs(v[0, 2]))))
+
+
 def snapshot_row(d: dict, dim: int, mu: float) -> dict:
     """The micro-mechanical state of one snapshot (see the module docstring)."""
     member = contacts.per_member(d)
@@ -71,6 +81,7 @@ def snapshot_row(d: dict, dim: int, mu: float) -> dict:
         a = fabric.anisotropies_3d(cs, sigma)
         pred = fabric.sff_3d(a)
     row.update({f"a_{k}": a[f"a_{k}_signed"] for k in "cntl"})
+    row["sigma_major_deg"] = principal_direction_deg(sigma, dim)
     row.update(pred)
     row.update(contacts.coordination(cs, d["particle_id"], dim))
     s = contacts.strong(cs)
