@@ -165,3 +165,14 @@ def test_analysis_and_figures_of_the_tiny_runs(tmp_path, discs, rhombus):
 def rows_of(path):
     with open(path) as f:
         return [{k: (float(v) if k != "snapshot" else v) for k, v in r.items()} for r in csv.DictReader(f)]
+
+
+def test_benchmark_mode_times_the_scene_with_and_without_our_python_engines(tmp_path, samples, discs):
+    res, run = biaxial(tmp_path, samples, "tiny", extra_env={"YADE_CASES_BENCHMARK": "300"})
+    assert res.returncode == 0, res.stdout[-3000:]
+    line = [ln for ln in res.stdout.splitlines() if ln.startswith("BENCHMARK ")][-1]
+    b = json.loads(line[len("BENCHMARK "):])
+    assert b["particles"] == 150 and b["steps"] == 300 and b["threads"] == 1
+    assert b["with_python_particle_steps_per_s"] > 0 and b["yade_only_particle_steps_per_s"] > 0
+    assert b["python_overhead_ratio"] > 1  # the controller costs something
+    assert not (run / "summary.json").exists()  # a benchmark writes no result
