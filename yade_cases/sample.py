@@ -199,12 +199,13 @@ def cached(kind: str, key: dict, build) -> dict:
     """Load the compacted sample made with ``key`` if it is cached, else ``build()`` it and cache it.
 
     ``key`` must hold everything that changes the sample; the hashes of this module, of
-    :mod:`yade_cases.scene` and of the running scene script are added. ``build()`` returns a
+    :mod:`yade_cases.scene` and of the running scene script, and the build's precision, are added. ``build()`` returns a
     JSON-able dict (wall ids, sizes...), stored beside the state. Returns that dict with
     ``cache`` = ``hit`` or ``miss`` and ``sample_file``.
     """
+    import yade.math
     code = {Path(p).name: records.sha256(p) for p in (__file__, scene.__file__, sys.argv[0]) if Path(p).is_file()}
-    full = {**key, "code": code}
+    full = {**key, "code": code, "digits10": yade.math.getDigits10(1)}  # a state of one precision build only
     h = records.sha256_text(json.dumps(full, sort_keys=True, default=records._plain))[:16]
     root = Path(os.environ.get("SAMPLES_ROOT", "runs/samples"))
     state, meta = root / f"{kind}-{h}.yade.gz", root / f"{kind}-{h}.json"
