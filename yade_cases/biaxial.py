@@ -37,7 +37,8 @@ from yade_cases import sample, scene, strength
 
 P = scene.parameters(n=400, dim=2, templates="spheres", d50=1e-3, spread=0.2, sigma3=100e3, mu=0.5, state="dense",
                      young=1e8, density=2650.0, inertial=1e-3, strain=0.3, damping=0.2,
-                     safety=scene.SAFETY, servo_gain=0.5, servo_integral=0.01, prep_max_iterations=2_000_000, snapshots=10, history_every=200, seed=1, crosscheck=0)
+                     safety=scene.SAFETY, servo_gain=0.5, servo_integral=0.01, prep_max_iterations=2_000_000, snapshots=10, history_every=200, seed=1, crosscheck=0,
+                     wall_stiffness=1.0, max_steps=50_000_000)
 out = scene.run_dir(P) if len(sys.argv) < 2 else Path(sys.argv[1])
 DIM, D50 = int(P["dim"]), P["d50"]
 THICK = D50  # 2D: disc thickness (stress = force / (length x THICK))
@@ -89,7 +90,7 @@ def build():
     rng = np.random.default_rng(int(P["seed"]))
     templates = sample.load_templates(P["templates"], DIM)
     mat = scene.material(YOUNG, friction=MU_PREP, density=P["density"])
-    wall_mat = scene.material(YOUNG, friction=0.0, density=P["density"])
+    wall_mat = scene.material(YOUNG * P["wall_stiffness"], friction=0.0, density=P["density"])
     counts = (None, 2 * math.ceil(math.sqrt(P["n"] / 2))) if DIM == 2 else (None, None, None)
     if DIM == 3:
         side = math.ceil((P["n"] / 2) ** (1 / 3))
@@ -100,7 +101,9 @@ def build():
     for ax in AXES:
         W["lo"][ax] = O.bodies.append(utils.wall(0.0, axis=ax, sense=1, material=wall_mat))
         W["hi"][ax] = O.bodies.append(utils.wall(float(hi[ax]), axis=ax, sense=-1, material=wall_mat))
+    scene.undamped([*W["lo"].values(), *W["hi"].values()])
     O.dt = scene.time_step(P["safety"])
+    scene.check_inputs(run, YOUNG, P["sigma3"], steps_needed(), P["max_steps"])
     sample.compact(run, scene.engines(damping=P["damping"], walls=True, after=[PyRunner(command="compact()", iterPeriod=1)]))
     return {"mat": mat, "ids": ids, "walls": W, "dt": O.dt, "solid_volume": sample.solid_volume(templates, particles, DIM, THICK),
             "templates": [t["name"] for t in templates], "template_paths": [t["path"] for t in templates if t["path"]],
@@ -116,6 +119,11 @@ def compact():
         scene.prep_guard(*bounds, D50, P["sigma3"], volume(), int(P["prep_max_iterations"]))
     if O.iter % 100 == 0 and sample.settled(run.label, max(abs(stress(ax) / P["sigma3"] - 1) for ax in AXES)):
         O.pause()
+
+
+def steps_needed():
+    """Steps of the shearing stage at this time step."""
+    return P["strain"] / (P["inertial"] * math.sqrt(P["sigma3"] / P["density"]) / D50) / O.dt
 
 
 def _walls(meta):
@@ -136,6 +144,7 @@ else:
 SERVO = run.state["servo"]
 IDS = set(run.state["sample"]["ids"])
 REF = {int(a): v for a, v in run.state["ref"].items()}
+scene.check_inputs(run, YOUNG, P["sigma3"], steps_needed(), P["max_steps"])
 RATE = P["inertial"] * math.sqrt(P["sigma3"] / P["density"]) / D50  # axial strain rate (1/s)
 O.bodies[W["hi"][AXIAL]].state.vel = tuple(-RATE * REF[AXIAL] if a == AXIAL else 0.0 for a in range(3))
 
@@ -145,6 +154,7 @@ def strains():
 
 
 WALL_IDS = set(W["lo"].values()) | set(W["hi"].values())
+ENERGY = scene.Energy(run.state.setdefault("energy", {}), sorted(WALL_IDS))
 
 
 def record():
@@ -157,7 +167,7 @@ def record():
            "volume": volume(), "porosity": 1 - run.state["sample"]["solid_volume"] / volume(),
            "coordination": scene.coordination(len(IDS)), "unbalanced": utils.unbalancedForce(),
            "inertial_number": RATE * D50 * math.sqrt(P["density"] / (0.5 * (s1 + s3))),
-           "kinetic_energy": utils.kineticEnergy()}
+           "kinetic_energy": utils.kineticEnergy(), **ENERGY.balance()}
     if P.get("crosscheck"):
         row["getstress_error"] = float(np.max(np.abs(scene.love_weber(volume(), branch="body")
                                                      - np.array(utils.getStress(volume()))))) / P["sigma3"]
@@ -166,15 +176,17 @@ def record():
 
 
 def control():
+    ENERGY.step()  # before the walls' velocities change
     v_max = 1e-3 * D50 / O.dt
     for ax in LATERAL:
         move(ax, P["sigma3"], v_max)
     eps1 = strains()[AXIAL]
     if (O.iter - run.state["it0"]) % int(P["history_every"]) == 0 or eps1 >= P["strain"]:
-        record()
+        row = record()
         lo = [O.bodies[W["lo"][a]].state.pos[a] if a in W["lo"] else 0.0 for a in range(3)]
         hi = [O.bodies[W["hi"][a]].state.pos[a] if a in W["hi"] else 0.0 for a in range(3)]
-        bad = scene.guard(lo, hi, D50, P["sigma3"], volume())
+        bad = scene.guard(lo, hi, D50, P["sigma3"], volume(),
+                          energy_error=row["energy_balance_error"] if eps1 > 0.1 * P["strain"] else None)
         if bad:
             return run.finish(f"stopped at iteration {O.iter}, axial strain {eps1:.4f}: {bad}", inputs=())
     if eps1 >= run.state["eps1_next"] - 1e-12:
@@ -192,8 +204,10 @@ def finish():
     summary.update(sigma3_max_error=float(max(np.max(np.abs(s / P["sigma3"] - 1)) for s in lateral)),
                    **scene.overlaps_over_d50(D50), porosity0=run.state["porosity0"],
                    inertial_number_max=float(col("inertial_number").max()), dt=O.dt, safety=P["safety"],
-                   sample_cache=run.state["sample"]["cache"], n_particles=len(IDS))
+                   sample_cache=run.state["sample"]["cache"], n_particles=len(IDS), steps=O.iter - run.state["it0"],
+                   energy_balance_error=rows[-1]["energy_balance_error"],
+                   kinetic_energy_ratio_max=float(col("kinetic_energy").max() / (P["sigma3"] * rows[0]["volume"])))
     run.finish("done", summary, inputs=run.state["sample"]["template_paths"])
 
 
-run.go(scene.engines(damping=P["damping"], walls=True, after=[PyRunner(command="control()", iterPeriod=1)]))  # control() pauses the scene at the end
+run.go(scene.engines(damping=P["damping"], walls=True, energy=True, after=[PyRunner(command="control()", iterPeriod=1)]))  # control() pauses the scene at the end

@@ -8,8 +8,8 @@ accurate setting: ``time_step`` (safety factor), ``loading_rate`` (inertial numb
 ``scripts/make-clumps``), ``sample_size`` (particles) and ``precision`` (YADE's double, long double
 and float128 builds). Every setting runs with several seeds (sample-to-sample scatter).
 
-The cases are lines of one generated yade-batch table (``$RUNS_ROOT/convergence[_quick]/cases.table``)
-run by ``scripts/batch`` (double build) and by the launcher with the other builds; finished lines
+The cases are lines of one generated yade-batch table (``$RUNS_ROOT/convergence[_quick]/cases.table``;
+run folders ``$RUNS_ROOT/convergence[_quick]/cases/<knob>__<setting>__s<seed>``) run by ``scripts/batch`` (double build) and by the launcher with the other builds; finished lines
 are skipped, so an interrupted study resumes. The errors and the figure are derived from the run
 folders by :mod:`analysis.numerics`.
 """
@@ -21,6 +21,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+from shapes import records
 from yade_cases import launcher
 
 BASE = {"templates": "'results/clumps/library_2d/seed2_rhombus.npz'", "dim": 2, "n": 200, "strain": 0.15,
@@ -91,22 +92,24 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     runs_root = Path(os.environ.get("RUNS_ROOT", "runs"))
     name = "convergence_quick" if a.quick else "convergence"
-    root = runs_root / name
+    root = (runs_root / name).resolve()
     rows = cases(a.quick, root)
     table = root / "cases.table"
     line_of = write_table(table, rows)
+    records.write_csv(root / "cases.csv", [{k: r[k] for k in ("description", "knob", "setting", "reference", "build")}
+                                           | {"seed": r["line"]["seed"]} for r in rows])
     double = [str(line_of[r["description"]]) for r in rows if r["build"] == "yade-double"]
-    env = {**os.environ, "RUNS_ROOT": str(runs_root)}
+    env = {**os.environ, "RUNS_ROOT": str(root)}
     subprocess.run([str(launcher.REPO / "scripts" / "batch"), str(table), str(launcher.REPO / "yade_cases" / "biaxial.py"),
-                    "--lines", ",".join(double)], env=env, check=False)
+                    "--lines", ",".join(double)], env=env, check=False, cwd=launcher.REPO)
     for r in rows:
         if r["build"] != "yade-double":
             print(f"[convergence] {r['description']} with {r['build']}", file=sys.stderr, flush=True)
             launcher.run(launcher.REPO / "yade_cases" / "biaxial.py", threads=1, build=r["build"], cwd=launcher.REPO,
-                         env={"RUNS_ROOT": str(runs_root), "YADE_BATCH": f"{table}:{line_of[r['description']]}"})
+                         env={"RUNS_ROOT": str(root), "YADE_BATCH": f"{table}:{line_of[r['description']]}"})
     from analysis import numerics  # derived from the run folders only
     out = Path(a.out) if a.out else launcher.REPO / "results" / "numerics" / ("quick" if a.quick else "")
-    return numerics.main([str(root / table.stem), "--cases", str(table), "--out", str(out)])
+    return numerics.main([str(root), "--out", str(out)])
 
 
 if __name__ == "__main__":

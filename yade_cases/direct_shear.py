@@ -54,7 +54,9 @@ TB = D50  # wall thickness
 def plate(lo, hi, mat):
     """A fixed (kinematic) box between corners ``lo`` and ``hi`` (m)."""
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    return O.bodies.append(utils.box(tuple((lo + hi) / 2), tuple((hi - lo) / 2), fixed=True, material=mat))
+    i = O.bodies.append(utils.box(tuple((lo + hi) / 2), tuple((hi - lo) / 2), fixed=True, material=mat))
+    scene.undamped([i])
+    return i
 
 
 def top_z():
@@ -156,6 +158,7 @@ SERVO = run.state["servo"]
 IDS = set(run.state["sample"]["ids"])
 H = run.state["halves"]
 WALLS = sorted(H["lower"] + H["upper"] + [B["top"]])
+ENERGY = scene.Energy(run.state.setdefault("energy", {}), WALLS)
 V_SHEAR = 10 * P["inertial"] * math.sqrt(P["sigma_n"] / P["density"])  # m/s
 for i in H["lower"]:
     O.bodies[i].state.vel = (V_SHEAR, 0.0, 0.0)
@@ -165,7 +168,7 @@ def shear_displacement():
     return O.bodies[B["bottom"]].state.pos[0] - run.state["x0"]
 
 
-def record():
+def record() -> dict:
     dx, dz = shear_displacement(), top_z() - run.state["z0"]
     sn = sigma_n()
     tau = sum(O.forces.f(i)[0] for i in H["upper"] + [B["top"]]) / (L * L)
@@ -178,18 +181,21 @@ def record():
            "volume": volume(), "porosity": 1 - run.state["sample"]["solid_volume"] / volume(),
            "coordination": scene.coordination(len(IDS)), "unbalanced": utils.unbalancedForce(),
            "inertial_number": V_SHEAR / (10 * D50) * D50 * math.sqrt(P["density"] / max(sn, 1e-30)),
-           "kinetic_energy": utils.kineticEnergy()}
+           "kinetic_energy": utils.kineticEnergy(), **ENERGY.balance()}
     run.record(row, "shear", dx / L, P["displacement"], row["stress_ratio"])
+    return row
 
 
 def control():
+    ENERGY.step()  # before the platen's velocity changes
     hold_platen(1e-3 * D50 / O.dt)
     x = shear_displacement() / L
     if (O.iter - run.state["it0"]) % int(P["history_every"]) == 0 or x >= P["displacement"]:
-        record()
+        row = record()
         lo = [-L * P["displacement"], 0.0, bottom_z()]
         hi = [L * (1 + P["displacement"]), L, top_z()]
-        bad = scene.guard(lo, hi, D50, P["sigma_n"], volume())
+        bad = scene.guard(lo, hi, D50, P["sigma_n"], volume(),
+                          energy_error=row["energy_balance_error"] if x > 0.1 * P["displacement"] else None)
         if bad:
             return run.finish(f"stopped at iteration {O.iter}, shear displacement {x:.4f} L: {bad}")
     if x >= run.state["x_next"] - 1e-12:
@@ -206,8 +212,10 @@ def finish():
                    **scene.overlaps_over_d50(D50), porosity0=run.state["porosity0"],
                    inertial_number_max=float(col("inertial_number").max()), dt=O.dt, safety=P["safety"],
                    sample_cache=run.state["sample"]["cache"], n_particles=len(IDS), shear_velocity=V_SHEAR,
-                   height0=run.state["h0"])
+                   height0=run.state["h0"], steps=O.iter - run.state["it0"],
+                   energy_balance_error=run.rows[-1]["energy_balance_error"],
+                   kinetic_energy_ratio_max=float(col("kinetic_energy").max() / (P["sigma_n"] * run.rows[0]["volume"])))
     run.finish("done", summary, inputs=run.state["sample"]["template_paths"])
 
 
-run.go(scene.engines(damping=P["damping"], boxes=True, after=[PyRunner(command="control()", iterPeriod=1)]))  # control() pauses the scene at the end
+run.go(scene.engines(damping=P["damping"], boxes=True, energy=True, after=[PyRunner(command="control()", iterPeriod=1)]))  # control() pauses the scene at the end

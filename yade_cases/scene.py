@@ -84,10 +84,13 @@ def material(young: float, friction: float, density: float, poisson: float = 0.5
 
 
 def engines(damping: float = 0.0, gravity=(0.0, 0.0, 0.0), extra=(), walls: bool = False, boxes: bool = False,
-            after=()) -> list:
+            after=(), energy: bool = False) -> list:
     """The engine list: contact detection (sphere-sphere, sphere-wall when ``walls``, sphere-box
     when ``boxes``), the linear law, ``extra`` engines, integration, then ``after`` (a controller
-    there sees this step's forces and can save the scene between two steps)."""
+    there sees this step's forces and can save the scene between two steps). ``energy``: YADE
+    tracks the elastic energy, friction and damping dissipation (``O.energy``) for :class:`Energy`."""
+    if energy:
+        O.trackEnergy = True
     bounds, geoms = [Bo1_Sphere_Aabb()], [Ig2_Sphere_Sphere_ScGeom()]
     if walls:
         bounds.append(Bo1_Wall_Aabb())
@@ -96,7 +99,7 @@ def engines(damping: float = 0.0, gravity=(0.0, 0.0, 0.0), extra=(), walls: bool
         bounds.append(Bo1_Box_Aabb())
         geoms.append(Ig2_Box_Sphere_ScGeom())
     return [ForceResetter(), InsertionSortCollider(bounds),
-            InteractionLoop(geoms, [Ip2_FrictMat_FrictMat_FrictPhys()], [Law2_ScGeom_FrictPhys_CundallStrack()]),
+            InteractionLoop(geoms, [Ip2_FrictMat_FrictMat_FrictPhys()], [Law2_ScGeom_FrictPhys_CundallStrack(traceEnergy=energy)]),
             *extra, NewtonIntegrator(damping=damping, gravity=gravity), *after]
 
 
@@ -135,6 +138,13 @@ def insert_clump(centres, radii, mat: int, density: float, discretization: int =
         "centroid_offset": float(np.linalg.norm(np.array(state.pos) - mass["centroid"])),
     }
     return cid, members, checks
+
+
+def undamped(ids) -> None:
+    """Mark prescribed-motion bodies (walls) as not damped: damping changes nothing on them, but
+    YADE would count |F| |v| damping dt of a moving wall as dissipated energy."""
+    for i in ids:
+        O.bodies[i].state.isDamped = False
 
 
 def save_state(path) -> Path:
@@ -326,6 +336,77 @@ def love_weber(volume: float, branch: str = "centroid") -> np.ndarray:
     return s / volume
 
 
+# --- energy balance ----------------------------------------------------------------------------
+
+class Energy:
+    """Energy balance of a test from its start: work of the boundaries = elastic energy change +
+    friction dissipation + damping dissipation + kinetic energy change (J).
+
+    The boundary work is accumulated by :meth:`step` (call it once per step, after the
+    integrator, before the walls' velocities change): W += -sum_walls F . v dt, with F the force
+    the particles exert on a wall and v its velocity during the step. The elastic energy and the
+    damping dissipation are YADE's (``O.energy``: ``elastPotential``, ``nonviscDamp``), the
+    friction dissipation the contact law's own sum (``plasticDissipation()``, with
+    ``traceEnergy``; engines made with ``energy=True``), the kinetic energy ``kineticEnergy()``.
+    ``state`` is a JSON-able dict (keep it in ``Run.state``): a restart continues the sums (the
+    law of a reloaded scene counts from zero again, so what it had counted becomes an offset).
+    """
+
+    def __init__(self, state: dict, walls):
+        self.state, self.walls = state, list(walls)
+        state.setdefault("work", 0.0)
+        state["friction_offset"] = state.get("friction_offset", 0.0) + state.get("friction_seen", 0.0)
+        state["friction_seen"] = 0.0
+        self.law = None  # found at the first step, once the engines are in place
+
+    def terms(self) -> dict:
+        e = O.energy
+        get = lambda k: float(e[k]) if k in e.keys() else 0.0  # noqa: E731
+        return {"elastic": get("elastPotential"), "friction": self.state["friction_offset"] + self.state["friction_seen"],
+                "damping": get("nonviscDamp"), "kinetic": float(utils.kineticEnergy())}
+
+    def step(self) -> None:
+        if self.law is None:
+            self.law = next(f for e in O.engines if isinstance(e, InteractionLoop) for f in e.lawDispatcher.functors
+                            if isinstance(f, Law2_ScGeom_FrictPhys_CundallStrack))
+        self.state["friction_seen"] = float(self.law.plasticDissipation())
+        if "start" not in self.state:  # the first step's elastic energy is the stored one
+            self.state["start"] = self.terms()
+            return
+        self.state["work"] -= O.dt * sum(float(np.dot(_vec(O.forces.f(w)), _vec(O.bodies[w].state.vel))) for w in self.walls)
+
+    def balance(self) -> dict:
+        """Terms since the start, and the error |W - sum| / max(|W|, sum of magnitudes)."""
+        now, start = self.terms(), self.state["start"]
+        d = {k: now[k] - start[k] for k in now}
+        stored = sum(d.values())
+        scale = max(abs(self.state["work"]), abs(d["elastic"]) + d["friction"] + d["damping"] + abs(d["kinetic"]), 1e-300)
+        return {"boundary_work": self.state["work"], **{f"energy_{k}": v for k, v in d.items()},
+                "energy_balance_error": abs(self.state["work"] - stored) / scale}
+
+
+# --- refusals and guards -------------------------------------------------------------------------
+
+def refuse(run, reason: str) -> None:
+    """End a run before it starts: ``summary.json`` says ``refused: reason`` (exit status 4)."""
+    run.finish(f"refused: {reason}")
+    run.exit_code = 4
+    sys.exit(4)
+
+
+def check_inputs(run, young: float, stress: float, steps: float, max_steps: float) -> None:
+    """Refuse, naming the limit and the fix, a contact stiffness too soft for the stress
+    (E / sigma below ``LIMITS['stiffness_ratio']``: overlaps of several per cent) or a run whose
+    estimated number of steps exceeds ``max_steps``."""
+    ratio = young / stress
+    if ratio < LIMITS["stiffness_ratio"]:
+        refuse(run, f"E / sigma = {ratio:.3g} is below the limit stiffness_ratio = {LIMITS['stiffness_ratio']:g} "
+                    f"(mean overlaps of about {1 / ratio:.1%} of d); raise young to at least {LIMITS['stiffness_ratio'] * stress:.3g} Pa")
+    if steps > max_steps:
+        refuse(run, f"the test needs about {steps:.3g} steps (time step {O.dt:.3g} s), more than max_steps = {max_steps:.3g}; "
+                    "raise max_steps, coarsen the smallest members, or load faster")
+
+
 # --- guards ------------------------------------------------------------------------------------
 
 #: Stated limits of a stable run; a run that crosses one stops with a message naming it.
@@ -333,11 +414,14 @@ LIMITS = {"kinetic_energy": 1e-2,  # kinetic energy / (sigma_ref * V); quasi-sta
                                    # affine motion's I^2 (H / d)^2 / 6, about 1e-4; a blow-up grows past any bound
           "overlap": 0.05,         # largest overlap / d50 (a small member sphere overlaps more than its
                                    # size suggests: its stiffness E r is small)
-          "escape": 1.0}           # a particle's centroid beyond the box by this many d50
+          "escape": 1.0,           # a particle's centroid beyond the box by this many d50
+          "stiffness_ratio": 100.0,  # smallest E / sigma accepted (refused below)
+          "energy_balance": 0.1}   # largest energy balance error once 10 % of the loading is done
 
 
-def guard(box_lo, box_hi, d50: float, sigma_ref: float, volume: float, limits=None) -> str | None:
-    """None if the scene is within :data:`LIMITS`, else a message naming the limit crossed."""
+def guard(box_lo, box_hi, d50: float, sigma_ref: float, volume: float, limits=None, energy_error=None) -> str | None:
+    """None if the scene is within :data:`LIMITS`, else a message naming the limit crossed
+    (``energy_error``: the balance error to check, or None)."""
     lim = {**LIMITS, **(limits or {})}
     pos = np.array([_vec(O.bodies[p].state.pos) + _vec(O.bodies[p].state.vel) for p in particles()])
     if not np.isfinite(pos).all():
@@ -355,6 +439,8 @@ def guard(box_lo, box_hi, d50: float, sigma_ref: float, volume: float, limits=No
     if out.any():
         k = int(np.argmax(out.any(axis=1)))
         return f"particle {list(particles())[k]} left the box (limit escape = {lim['escape']:g} d50 beyond the walls)"
+    if energy_error is not None and energy_error > lim["energy_balance"]:
+        return f"energy balance error {energy_error:.3g} exceeds the limit energy_balance = {lim['energy_balance']:g}"
     return None
 
 

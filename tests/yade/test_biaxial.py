@@ -55,7 +55,10 @@ def test_tiny_biaxial_of_discs(discs):
     assert 0 < summary["dilation_deg"] < 30  # a dense sample dilates
     assert summary["sigma3_max_error"] < 0.01  # the servo holds sigma_3 within 1 % through shearing
     assert summary["inertial_number_max"] < 1.01e-3 and summary["mean_overlap_over_d50"] < 0.005
+    # energy: boundary work = elastic + friction + damping + kinetic, closed to 1 % (measured 0.04 %)
+    assert summary["energy_balance_error"] < 0.01 and summary["kinetic_energy_ratio_max"] < 1e-3
     h = rows(discs)
+    assert h[-1]["energy_friction"] > 0 and h[-1]["energy_damping"] > 0 and h[-1]["boundary_work"] > 0
     assert h[-1]["eps1"] >= 0.02
     assert max(abs(r["sigma3"] / 100e3 - 1) for r in h) == pytest.approx(summary["sigma3_max_error"])
     # the history's internal stress (our Love-Weber sum) equals YADE's getStress on the same volume

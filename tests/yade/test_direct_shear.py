@@ -26,6 +26,7 @@ def test_tiny_direct_shear_of_spheres(tmp_path):
     assert s["critical_friction_deg"] <= s["peak_friction_deg"]
     assert s["sigma_n_max_error"] < 0.01  # the top platen's servo holds sigma_n within 1 % through shearing
     assert s["inertial_number_max"] < 1.01e-3 and s["mean_overlap_over_d50"] < 0.005
+    assert s["energy_balance_error"] < 0.01  # boundary work = stored + dissipated + kinetic
     with open(run / "history.csv") as f:
         h = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
     assert h[-1]["x"] >= 0.05
