@@ -5,7 +5,7 @@ from pathlib import Path
 
 from shapes import records
 
-from .figures import label, main, plt
+from .figures import main, plt, shape_of
 
 INDEXES = records.REPO / "results" / "seed2_shapes" / "indexes.csv"
 NAMES = ("aspect_ratio", "circularity", "convexity", "roundness", "sf", "af")
@@ -26,7 +26,7 @@ def build(study):
     fig, axes = plt.subplots(2, 3, figsize=(12, 7))
     rows = []
     for r in study:
-        shape = label(r)
+        shape = shape_of(r)
         if shape not in idx:
             raise SystemExit(f"{r['name']}: shape {shape!r} is not in {INDEXES}; this figure is for seed 2's shapes")
         s = r["summary"]

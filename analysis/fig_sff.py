@@ -27,7 +27,7 @@ def build(study):
                                      ("sff_first_order_at_peak", "^"), ("sff_first_order_at_critical", "v"))):
         b.plot(x, [100 * r[key] for r in rows], mark, label=key.replace("_", " "))
     b.axhspan(-10, 10, color="0.9")
-    b.set_xticks(x, [label({"name": r["run"]}) for r in rows], rotation=45, fontsize=7)
+    b.set_xticks(x, [r["run"] for r in rows], rotation=45, fontsize=7)
     b.set(ylabel="relative error (%)")
     b.legend(fontsize=7)
     fig.tight_layout()

@@ -50,7 +50,12 @@ def _num(v):
 
 
 def label(run: dict) -> str:
-    """Short legend label: the description without its pressure suffix."""
+    """Legend label: the run's description."""
+    return run["name"]
+
+
+def shape_of(run: dict) -> str:
+    """The shape of a seed-2 run: its description without the pressure suffix (``rhombus_1600kPa``)."""
     return re.sub(r"_\d+kPa$", "", run["name"])
 
 

@@ -6,8 +6,9 @@ first snapshot): du_j - du_i ~ G (x_j - x_i). From G: the incremental deviatoric
 largest shear strain sqrt(((e_xx - e_yy)/2)^2 + e_xy^2); 3D: sqrt(2/3 e':e')) and the rotation of
 the material; particle rotations come from the orientation quaternions. The shear band is the set
 of particles whose strain exceeds the mean by one standard deviation: its inclination is the
-principal direction of their positions (degrees from the x axis), its thickness the full width at
-half maximum of the strain profile across that line.
+principal direction of their positions (2D: degrees from the x axis; 3D: the dip of the band's
+plane, degrees from horizontal), its thickness the full width at half maximum of the strain
+profile across it.
 """
 from __future__ import annotations
 
@@ -62,7 +63,10 @@ def shear_band(x: np.ndarray, strain: np.ndarray, dim: int, bins: int = 30) -> d
     w, v = np.linalg.eigh(np.cov((x[band] - c).T))
     along = v[:, -1]
     normal = v[:, 0]
-    incl = float(np.degrees(np.arctan2(along[1], along[0])) % 180) if dim >= 2 else float("nan")
+    if dim == 2:
+        incl = float(np.degrees(np.arctan2(along[1], along[0])) % 180)
+    else:  # the band is a plane: its dip, the angle between its normal and z
+        incl = float(np.degrees(np.arccos(min(1.0, abs(normal[2])))))
     s = (x - c) @ normal
     edges = np.linspace(s.min(), s.max(), bins + 1)
     k = np.clip(np.digitize(s, edges) - 1, 0, bins - 1)

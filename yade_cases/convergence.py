@@ -1,7 +1,7 @@
 """Convergence study: every numerical knob of the 2D biaxial test against a converged reference,
 with its wall time (``scripts/convergence-study [--quick]``; SPEC section 7).
 
-The base case is the biaxial test of the reduced seed-2 table (1.6 MPa, E = 1.6 GPa) on fewer
+The base case is the biaxial test of the reduced seed-2 table (1.6 MPa, E = 3.2 GPa) on fewer
 particles and less strain. Each knob varies one parameter from it, the reference being its most
 accurate setting: ``time_step`` (safety factor), ``loading_rate`` (inertial number), ``damping``,
 ``spheres_per_clump`` (disc clumps of the 49 bundled real grains with N discs each, made here by
@@ -25,7 +25,7 @@ from shapes import records
 from yade_cases import launcher
 
 BASE = {"templates": "'results/clumps/library_2d/seed2_rhombus.npz'", "dim": 2, "n": 200, "strain": 0.15,
-        "sigma3": 1.6e6, "young": 1.6e9, "snapshots": 5, "history_every": 100, "safety": 0.3, "inertial": 1e-3,
+        "sigma3": 1.6e6, "young": 3.2e9, "snapshots": 5, "history_every": 100, "safety": 0.3, "inertial": 1e-3,
         "damping": 0.2}
 #: knob -> (parameter, settings, reference); quick mode uses the settings marked by QUICK.
 KNOBS = {

@@ -27,7 +27,7 @@ from shapes.characterize2d import discs
 from shapes.clumps import library
 from yade_cases import launcher
 
-BASE = {"templates": "'spheres'", "dim": 2, "n": 100, "strain": 0.01, "sigma3": 1.6e6, "young": 1.6e9, "snapshots": 2,
+BASE = {"templates": "'spheres'", "dim": 2, "n": 100, "strain": 0.01, "sigma3": 1.6e6, "young": 3.2e9, "snapshots": 2,
         "history_every": 100, "safety": 0.3, "inertial": 1e-3, "wall_stiffness": 1.0, "prep_max_iterations": 400_000,
         "max_steps": 5_000_000}
 
@@ -56,7 +56,8 @@ def cases(root: Path, quick: bool) -> list[dict]:
     """(name, what it pushes, expected outcome, the line's overrides)."""
     out = [("stiffness_E_over_sigma_10", "contact stiffness E = 10 sigma_3", "refused", {"young": 1.6e7}),
            ("stiffness_E_over_sigma_1e2", "contact stiffness E = 100 sigma_3", "stable", {"young": 1.6e8}),
-           ("stiffness_E_over_sigma_1e3", "contact stiffness E = 1000 sigma_3 (the studies')", "stable", {}),
+           ("stiffness_E_over_sigma_1e3", "contact stiffness E = 1000 sigma_3", "stable", {"young": 1.6e9}),
+           ("stiffness_E_over_sigma_2e3", "contact stiffness E = 2000 sigma_3 (the seed-2 study)", "stable", {}),
            ("stiffness_E_over_sigma_1e4", "contact stiffness E = 10^4 sigma_3", "stable", {"young": 1.6e10}),
            ("stiffness_E_over_sigma_1e5", "contact stiffness E = 10^5 sigma_3", "stable", {"young": 1.6e11}),
            ("aspect_ratio_0.2", "clumps of six discs in a line", "stable", {"templates": line_template(root)}),
