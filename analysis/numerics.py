@@ -5,7 +5,8 @@ For every case (``cases.csv``: knob, setting, seed, whether it is the knob's ref
 headline outputs are read: peak and critical-state friction angles and dilation angle
 (``summary.json``), a_c and the SFF residual (exact form minus the contacts' q/p) at the peak
 (``analysis.json``, made here by :mod:`analysis.analyze` when missing), the energy balance error
-(``summary.json``, when the run tracked it) and the wall time (``history.csv``). Per knob and
+(``summary.json``, when the run tracked it; its error is its own size) and the wall time
+(``history.csv``). Per knob and
 setting: ``error`` = |mean over seeds - the reference's mean|, ``error_std`` = the standard deviation
 over the seeds at that setting (sample-to-sample scatter), ``reference_std`` = the reference's own scatter, and
 ``wall_seconds`` = the mean wall time. Writes ``error_vs_runtime.csv``, ``fig_error_vs_runtime.png``
@@ -71,9 +72,12 @@ def table(root: Path) -> list[dict]:
                 v = np.array([r[out] for r in here], float)
                 ok = np.isfinite(v)
                 r0 = np.nanmean(ref_v) if np.isfinite(ref_v).any() else np.nan
+                err = abs(np.mean(v[ok]) - r0) if ok.any() else np.nan
+                if out == "energy_balance_error":  # a closure error already: its own size is the error
+                    err = float(np.mean(v[ok])) if ok.any() else np.nan
                 rows.append({"knob": knob, "setting": setting, "reference": any(c["reference"] == "True" and c["setting"] == setting for c in mine),
                              "output": out, "value": float(np.mean(v[ok])) if ok.any() else np.nan,
-                             "error": float(abs(np.mean(v[ok]) - r0)) if ok.any() else np.nan,
+                             "error": float(err),
                              "error_std": float(np.std(v[ok])) if ok.any() else np.nan,
                              "reference_std": float(np.nanstd(ref_v)) if len(ref_v) else np.nan,
                              "wall_seconds": float(np.nanmean([r["wall_seconds"] for r in here])) if here else np.nan,

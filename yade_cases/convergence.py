@@ -38,6 +38,8 @@ KNOBS = {
 }
 QUICK = {"time_step": [0.1, 0.3, 0.8], "loading_rate": [3e-4, 1e-3, 1e-2], "damping": [0.05, 0.2, 0.7],
          "spheres_per_clump": [3, 10], "sample_size": [100, 200], "precision": ["yade-double", "yade-longdouble"]}
+#: Quick mode: a smaller, shorter base case (it checks the machinery, not the numbers).
+QUICK_BASE = {"n": 100, "strain": 0.06, "snapshots": 3}
 QUICK_REFERENCE = {"time_step": 0.1, "loading_rate": 3e-4, "damping": 0.05, "spheres_per_clump": 10,
                    "sample_size": 200, "precision": "yade-longdouble"}
 
@@ -65,7 +67,7 @@ def cases(quick: bool, root: Path) -> list[dict]:
         libs = libraries(root, settings) if knob == "spheres_per_clump" else {}
         for value in sorted(set(settings) | {ref}, key=str):
             for seed in seeds:
-                line = {**BASE, "seed": seed}
+                line = {**BASE, **(QUICK_BASE if quick else {}), "seed": seed}
                 if knob == "spheres_per_clump":
                     line["templates"] = libs[value]
                 elif param != "build":
