@@ -12,8 +12,8 @@ snapshot (shear-band inclination and thickness, mean particle rotation). Anisotr
 and networks use the merged contact set (one contact per particle pair), stresses the same.
 
 And ``RUN_DIR/analysis.json``: peak and critical state from the history (:mod:`yade_cases.strength`)
-with their sensitivity to the window, the snapshot values at the peak and over the critical window,
-and the SFF's relative error there.
+with their sensitivity to the window, the snapshot values at the peak (the snapshot of largest
+q/p) and over the critical window, and the SFF's relative error there.
 
 Snapshot k is taken at the first step past k x (final strain / number of snapshots); that is its
 ``strain`` here (within one step's increment).
@@ -149,8 +149,9 @@ def summary(run: dict, rows: list[dict], x_hist: np.ndarray) -> dict:
                 "critical_friction_deg": math.degrees(math.asin(min(1, m)) if kind(run) == "biaxial" else math.atan(m)),
                 "reached": reached}
     phis = [w["critical_friction_deg"] for w in windows.values()]
-    strains = np.array([r["strain"] for r in rows])
-    peak_row = rows[int(np.argmin(np.abs(strains - base["peak_at"])))]
+    # the peak among the snapshots (they are sparser than the history; the one nearest the
+    # history's peak may still be the isotropic start)
+    peak_row = max(rows[1:] or rows, key=lambda r: r["stress_ratio_contacts"])
     lo, hi = base["critical_window"]
     crit_rows = [r for r in rows if lo - 1e-12 <= r["strain"] <= hi + 1e-12] or [rows[-1]]
     keys = [k for k, v in rows[0].items() if isinstance(v, (int, float, np.floating, np.integer))]

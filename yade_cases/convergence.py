@@ -6,7 +6,8 @@ particles and less strain. Each knob varies one parameter from it, the reference
 accurate setting: ``time_step`` (safety factor), ``loading_rate`` (inertial number), ``damping``,
 ``spheres_per_clump`` (disc clumps of the 49 bundled real grains with N discs each, made here by
 ``scripts/make-clumps``), ``sample_size`` (particles) and ``precision`` (YADE's double, long double
-and float128 builds). Every setting runs with several seeds (sample-to-sample scatter).
+and float128 builds; on the quick mode's smaller case, float128 being about ten times slower).
+Every setting runs with two seeds (sample-to-sample scatter).
 
 The cases are lines of one generated yade-batch table (``$RUNS_ROOT/convergence[_quick]/cases.table``;
 run folders ``$RUNS_ROOT/convergence[_quick]/cases/<knob>__<setting>__s<seed>``) run by ``scripts/batch`` (double build) and by the launcher with the other builds; finished lines
@@ -30,7 +31,7 @@ BASE = {"templates": "'results/clumps/library_2d/seed2_rhombus.npz'", "dim": 2, 
 #: knob -> (parameter, settings, reference); quick mode uses the settings marked by QUICK.
 KNOBS = {
     "time_step": ("safety", [0.05, 0.1, 0.2, 0.3, 0.5, 0.8], 0.05),
-    "loading_rate": ("inertial", [1e-4, 3e-4, 1e-3, 3e-3, 1e-2], 1e-4),
+    "loading_rate": ("inertial", [2e-4, 5e-4, 1e-3, 3e-3, 1e-2], 2e-4),
     "damping": ("damping", [0.02, 0.05, 0.1, 0.2, 0.4, 0.7], 0.02),
     "spheres_per_clump": ("templates", [3, 5, 10, 20], 20),
     "sample_size": ("n", [100, 200, 400, 800], 800),
@@ -59,7 +60,7 @@ def libraries(root: Path, counts) -> dict[int, str]:
 
 def cases(quick: bool, root: Path) -> list[dict]:
     """Every (knob, setting, seed) as the table line it runs."""
-    seeds = (1, 2) if quick else (1, 2, 3)
+    seeds = (1, 2)
     rows = []
     for knob, (param, settings, ref) in KNOBS.items():
         settings = QUICK[knob] if quick else settings
@@ -67,7 +68,8 @@ def cases(quick: bool, root: Path) -> list[dict]:
         libs = libraries(root, settings) if knob == "spheres_per_clump" else {}
         for value in sorted(set(settings) | {ref}, key=str):
             for seed in seeds:
-                line = {**BASE, **(QUICK_BASE if quick else {}), "seed": seed}
+                small = quick or knob == "precision"  # float128 is about ten times slower: the small case
+                line = {**BASE, **(QUICK_BASE if small else {}), "seed": seed}
                 if knob == "spheres_per_clump":
                     line["templates"] = libs[value]
                 elif param != "build":
@@ -89,7 +91,7 @@ def write_table(path: Path, rows: list[dict]) -> dict[str, int]:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="scripts/convergence-study", description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="fewer settings and seeds (minutes, not hours)")
+    ap.add_argument("--quick", action="store_true", help="fewer settings on a smaller case (minutes, not an hour)")
     ap.add_argument("--out", default=None, help="results folder (default results/numerics[/quick])")
     a = ap.parse_args(argv)
     runs_root = Path(os.environ.get("RUNS_ROOT", "runs"))
