@@ -55,7 +55,7 @@ def extent(ax):
     """Distance between the two walls normal to axis ``ax`` (m); 2D depth is the thickness."""
     if DIM == 2 and ax == 2:
         return THICK
-    return O.bodies[W["hi"][ax]].state.pos[ax] - O.bodies[W["lo"][ax]].state.pos[ax]
+    return float(O.bodies[W["hi"][ax]].state.pos[ax] - O.bodies[W["lo"][ax]].state.pos[ax])
 
 
 def area(ax):
@@ -64,7 +64,7 @@ def area(ax):
 
 def stress(ax):
     """Compressive stress on the upper wall normal to ``ax`` (Pa)."""
-    return O.forces.f(W["hi"][ax])[ax] / area(ax)
+    return float(O.forces.f(W["hi"][ax])[ax]) / area(ax)
 
 
 def volume():

@@ -60,11 +60,11 @@ def plate(lo, hi, mat):
 
 
 def top_z():
-    return O.bodies[B["top"]].state.pos[2] - TB / 2
+    return float(O.bodies[B["top"]].state.pos[2]) - TB / 2
 
 
 def bottom_z():
-    return O.bodies[B["bottom"]].state.pos[2] + TB / 2
+    return float(O.bodies[B["bottom"]].state.pos[2]) + TB / 2
 
 
 def volume():
@@ -72,7 +72,7 @@ def volume():
 
 
 def sigma_n():
-    return O.forces.f(B["top"])[2] / (L * L)
+    return float(O.forces.f(B["top"])[2]) / (L * L)
 
 
 SERVO = {}

@@ -172,7 +172,7 @@ def populate(templates, particles, mat: int, density: float, dim: int, thickness
 def settled(label: str, error: float) -> bool:
     """Compaction is done when the controlled stresses are within 1 % (``error``, the largest
     relative error) and the unbalanced force ratio is below 0.01; prints progress meanwhile."""
-    unbalanced = utils.unbalancedForce()
+    unbalanced, error = float(utils.unbalancedForce()), float(error)
     if O.iter > 1000 and error < 0.01 and unbalanced < 0.01:
         return True
     if O.iter % 5000 == 0:
@@ -214,7 +214,7 @@ def cached(kind: str, key: dict, build) -> dict:
         info = json.loads(meta.read_text())["sample"]
         print(f"[sample] {kind}: loaded the cached sample {state}", flush=True)
         return {**info, "cache": "hit", "sample_file": str(state)}
-    info = build()
+    info = scene.plain_numbers(build())
     scene.save_state(state)
     records.write_json(meta, {"key": full, "sample": info})
     O.load(str(state))  # continue from the file, as a cache hit does: the two runs are then the same bits

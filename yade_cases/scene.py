@@ -215,7 +215,7 @@ def snapshot(path, volume: float, walls=()):
         wf.append(_vec(O.forces.f(w)))
     arr = lambda x, shape: np.asarray(x, float).reshape(shape)  # noqa: E731
     buf = io.BytesIO()
-    np.savez(buf, schema=SCHEMA, time=O.time, iter=O.iter, dt=O.dt, volume=float(volume),
+    np.savez(buf, schema=SCHEMA, time=float(O.time), iter=O.iter, dt=float(O.dt), volume=float(volume),
              sphere_id=np.array([b.id for b in spheres], int),
              sphere_pos=arr([_vec(b.state.pos) for b in spheres], (-1, 3)),
              sphere_radius=arr([b.shape.radius for b in spheres], (-1,)),
@@ -515,7 +515,7 @@ class Run:
 
     def record(self, row: dict, stage: str, strain: float, target: float, ratio: float) -> None:
         """Append a history row (``wall_seconds`` added); print progress every few seconds."""
-        row = {**row, "wall_seconds": time.time() - self.t0}
+        row = {**plain_numbers(row), "wall_seconds": time.time() - self.t0}
         self.rows.append(row)
         now = time.time()
         if now - self.last_print >= self.every:
@@ -535,7 +535,7 @@ class Run:
         save_state(self.out / state_file)
         records.write_csv(self.out / "history.csv", self.rows)
         records.write_json(self.out / "checkpoint.json", {"state_file": state_file, "n_rows": len(self.rows),
-                                                           "iter": O.iter, "state": self.state})
+                                                           "iter": O.iter, "state": plain_numbers(self.state)})
         if os.environ.get(INTERRUPT) and self.state["snap"] >= int(os.environ[INTERRUPT]) and not self.resumed:
             print(f"[{self.label}] interrupted after checkpoint {k} ({INTERRUPT})", flush=True)
             os._exit(75)
@@ -545,7 +545,7 @@ class Run:
         A status other than ``done`` sets exit code 3 (a batch job fails alone); the last
         checkpoint stays as the last good state."""
         records.write_csv(self.out / "history.csv", self.rows)
-        records.write_json(self.out / "summary.json", {"status": status, **(summary or {})})
+        records.write_json(self.out / "summary.json", {"status": status, **plain_numbers(summary or {})})
         prov = records.provenance(inputs, self.P)
         prov["git"] = self.git
         prov["yade"] = {"version": _yade_version(), "threads": O.numThreads, "resumed": self.resumed}
@@ -578,6 +578,17 @@ class Run:
         out["python_overhead_ratio"] = out["yade_only_particle_steps_per_s"] / out["with_python_particle_steps_per_s"]
         print("BENCHMARK " + json.dumps(out), flush=True)
         sys.exit(0)
+
+
+def plain_numbers(v):
+    """Plain Python values of a row or summary: YADE's high-precision builds return mpmath numbers."""
+    if isinstance(v, (str, bool, int, float, type(None))):
+        return v
+    if isinstance(v, (list, tuple)):
+        return [plain_numbers(x) for x in v]
+    if isinstance(v, dict):
+        return {k: plain_numbers(x) for k, x in v.items()}
+    return float(v)
 
 
 def _yade_version() -> str:
