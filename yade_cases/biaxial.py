@@ -21,7 +21,10 @@ Contact stiffness: E = ``young`` (Pa), one value for a whole study, chosen so th
 overlap / d50 < 0.5 % at its highest stress (1000 x that stress; the summary reports the overlap).
 With E proportional to sigma_3 instead, the dimensionless problem would not depend on sigma_3 at
 all (runs at sigma and 4 sigma give the same bits), and no pressure effect could show. Time step: :func:`yade_cases.scene.time_step` with the safety factor
-``safety``. Guards: :func:`yade_cases.scene.guard` at every history row.
+``safety``. Refused up front: E / sigma_3 below the stated limit, or more than ``max_steps``
+steps. Guards: :func:`yade_cases.scene.guard` at every history row (with the energy balance of
+:class:`yade_cases.scene.Energy`, tracked from the start of shearing, once 10 % of the strain is
+done). ``wall_stiffness``: the walls' E over the grains'.
 Outputs (:class:`yade_cases.scene.Run`): ``params.json``, ``history.csv``, ``snap_XXX.npz`` and
 ``snap_XXX.yade.gz`` at equal strain increments, ``summary.json``, ``provenance.json``.
 """

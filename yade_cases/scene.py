@@ -1,5 +1,10 @@
-"""The one module the YADE scenes share: materials and contact law, engines, clumps with the union's
-mass and inertia, and plain-array snapshots (runs inside YADE).
+"""The one module the YADE scenes share (runs inside YADE): parameters from a table line,
+materials and contact law, engines, clumps with the union's mass and inertia, the time step from
+a stiffness estimate (:func:`time_step`), the wall servo (:func:`servo_velocity`), Love-Weber
+stress (:func:`love_weber`), the energy balance (:class:`Energy`), refusals and guards
+(:func:`check_inputs`, :func:`guard`, :data:`LIMITS`), the run folder with history, snapshots,
+checkpoints, resume, progress lines, summary and benchmark mode (:class:`Run`), and plain-array
+snapshots (:func:`snapshot`).
 
 Materials and contact: ``FrictMat`` with the linear law (``Ip2_FrictMat_FrictMat_FrictPhys``,
 ``Law2_ScGeom_FrictPhys_CundallStrack``: kn = 2 E1 r1 E2 r2 / (E1 r1 + E2 r2), ks = poisson kn,
