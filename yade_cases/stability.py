@@ -55,11 +55,13 @@ def tiny_members(root: Path) -> str:
 def cases(root: Path, quick: bool) -> list[dict]:
     """(name, what it pushes, expected outcome, the line's overrides)."""
     out = [("stiffness_E_over_sigma_10", "contact stiffness E = 10 sigma_3", "refused", {"young": 1.6e7}),
-           ("stiffness_E_over_sigma_1e2", "contact stiffness E = 100 sigma_3", "stable", {"young": 1.6e8}),
+           ("stiffness_E_over_sigma_1e2", "contact stiffness E = 100 sigma_3 (accepted; overlaps near 1 %)", "stopped",
+            {"young": 1.6e8}),
            ("stiffness_E_over_sigma_1e3", "contact stiffness E = 1000 sigma_3", "stable", {"young": 1.6e9}),
            ("stiffness_E_over_sigma_2e3", "contact stiffness E = 2000 sigma_3 (the seed-2 study)", "stable", {}),
            ("stiffness_E_over_sigma_1e4", "contact stiffness E = 10^4 sigma_3", "stable", {"young": 1.6e10}),
-           ("stiffness_E_over_sigma_1e5", "contact stiffness E = 10^5 sigma_3", "stable", {"young": 1.6e11}),
+           ("stiffness_E_over_sigma_1e5", "contact stiffness E = 10^5 sigma_3 (a step 10 x shorter)", "stopped",
+            {"young": 1.6e11}),
            ("aspect_ratio_0.2", "clumps of six discs in a line", "stable", {"templates": line_template(root)}),
            ("tiny_members", "clumps with members down to 0.02 r_eq", "stable", {"templates": tiny_members(root)}),
            ("tiny_members_small_budget", "the same, with a budget of 1000 steps", "refused",
