@@ -136,7 +136,7 @@ def _walls(meta):
 if run.resumed:
     W = _walls(run.state["sample"])
 else:
-    key = {k: P[k] for k in ("n", "dim", "d50", "spread", "sigma3", "state", "young", "density",
+    key = {k: P[k] for k in ("n", "dim", "d50", "spread", "sigma3", "state", "young", "density", "wall_stiffness",
                              "damping", "safety", "servo_gain", "servo_integral", "seed", "mu")}
     key["templates"] = [t["hash"] for t in sample.load_templates(P["templates"], DIM)]
     meta = sample.cached("biaxial", key, build)
