@@ -11,7 +11,8 @@ setting: ``error`` = |mean over seeds - the reference's mean|, ``error_std`` = t
 over the seeds at that setting (sample-to-sample scatter), ``reference_std`` = the reference's own scatter, and
 ``wall_seconds`` = the mean wall time. Writes ``error_vs_runtime.csv``, ``fig_error_vs_runtime.png``
 (error against wall time, one curve per knob, log axes), ``recommended.json`` (per knob the
-cheapest setting whose error is within :data:`TOLERANCE` for every output) and ``provenance.json``.
+cheapest setting whose error is within :data:`TOLERANCE`, or within the seeds' scatter where that
+is larger, for every output) and ``provenance.json``.
 """
 from __future__ import annotations
 
@@ -85,21 +86,34 @@ def table(root: Path) -> list[dict]:
     return rows
 
 
+def noise(row: dict) -> float:
+    """Two standard errors of the difference of two seed means with the reference's scatter (a
+    setting's own larger scatter earns it no allowance): below it an error is sample scatter."""
+    return 2 * row["reference_std"] * math.sqrt(2 / max(row["n_seeds"], 1))
+
+
 def recommended(rows: list[dict]) -> dict:
-    """Per knob, the cheapest setting whose every available output is within :data:`TOLERANCE`."""
+    """Per knob, the cheapest setting whose every available output is within :data:`TOLERANCE`,
+    or, where the seeds' scatter is larger than the tolerance, within that scatter (:func:`noise`;
+    ``limited_by_scatter`` says so: more seeds or particles would be needed to resolve the
+    tolerance)."""
     out = {}
     for knob in dict.fromkeys(r["knob"] for r in rows):
         options = []
         for setting in dict.fromkeys(r["setting"] for r in rows if r["knob"] == knob):
             mine = [r for r in rows if r["knob"] == knob and r["setting"] == setting]
-            errs = {r["output"]: r["error"] for r in mine if math.isfinite(r["error"])}
-            if errs and all(errs[k] <= TOLERANCE[k] for k in errs) and all(r["failed"] == 0 for r in mine):
-                options.append((mine[0]["wall_seconds"], setting, errs))
+            ok = [r for r in mine if math.isfinite(r["error"])]
+            bound = {r["output"]: max(TOLERANCE[r["output"]], noise(r) if r["output"] != "energy_balance_error" else 0.0)
+                     for r in ok}
+            if ok and all(r["error"] <= bound[r["output"]] for r in ok) and all(r["failed"] == 0 and r["n_seeds"] for r in mine):
+                scatter = any(r["error"] > TOLERANCE[r["output"]] for r in ok)
+                options.append((mine[0]["wall_seconds"], setting, {r["output"]: r["error"] for r in ok}, scatter))
         if options:
-            t, setting, errs = min(options, key=lambda o: o[0])
-            out[knob] = {"setting": setting, "wall_seconds": t, "errors": errs, "tolerance": TOLERANCE}
+            t, setting, errs, scatter = min(options, key=lambda o: o[0])
+            out[knob] = {"setting": setting, "wall_seconds": t, "errors": errs, "limited_by_scatter": scatter,
+                         "tolerance": TOLERANCE}
         else:
-            out[knob] = {"setting": None, "why": "no setting within the tolerance"}
+            out[knob] = {"setting": None, "why": "no setting within the tolerance or the scatter"}
     return out
 
 
