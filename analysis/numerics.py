@@ -12,7 +12,8 @@ over the seeds at that setting (sample-to-sample scatter), ``reference_std`` = t
 ``wall_seconds`` = the mean wall time. Writes ``error_vs_runtime.csv``, ``fig_error_vs_runtime.png``
 (error against wall time, one curve per knob, log axes), ``recommended.json`` (per knob the
 cheapest setting whose error is within :data:`TOLERANCE`, or within the seeds' scatter where that
-is larger, for every output) and ``provenance.json``.
+is larger, for every output: :func:`recommended`) and ``provenance.json``. ``--rows CSV`` remakes
+the last three from a committed ``error_vs_runtime.csv`` alone.
 """
 from __future__ import annotations
 
@@ -65,7 +66,8 @@ def table(root: Path) -> list[dict]:
     rows = []
     for knob in dict.fromkeys(c["knob"] for c in cases):
         mine = [c for c in cases if c["knob"] == knob]
-        ref = [got[c["description"]] for c in mine if c["reference"] == "True" and got[c["description"]]]
+        ref_knob = mine[0].get("reference_knob") or knob  # damping's reference is the loading-rate knob's
+        ref = [got[c["description"]] for c in cases if c["knob"] == ref_knob and c["reference"] == "True" and got[c["description"]]]
         for setting in dict.fromkeys(c["setting"] for c in mine):
             here = [got[c["description"]] for c in mine if c["setting"] == setting and got[c["description"]]]
             for out in OUTPUTS:
@@ -77,6 +79,8 @@ def table(root: Path) -> list[dict]:
                 if out == "energy_balance_error":  # a closure error already: its own size is the error
                     err = float(np.mean(v[ok])) if ok.any() else np.nan
                 rows.append({"knob": knob, "setting": setting, "reference": any(c["reference"] == "True" and c["setting"] == setting for c in mine),
+                             "reference_knob": ref_knob,
+                             "base": any(c.get("base") == "True" and c["setting"] == setting for c in mine),
                              "output": out, "value": float(np.mean(v[ok])) if ok.any() else np.nan,
                              "error": float(err),
                              "error_std": float(np.std(v[ok])) if ok.any() else np.nan,
@@ -86,34 +90,89 @@ def table(root: Path) -> list[dict]:
     return rows
 
 
-def noise(row: dict) -> float:
-    """Two standard errors of the difference of two seed means with the reference's scatter (a
-    setting's own larger scatter earns it no allowance): below it an error is sample scatter."""
-    return 2 * row["reference_std"] * math.sqrt(2 / max(row["n_seeds"], 1))
+def size_scale(knob: str, setting, reference) -> float:
+    """Scatter of a setting relative to the reference's: sample_size scatter falls as
+    1 / sqrt(particles); the other knobs are taken to leave it as it is."""
+    return math.sqrt(float(reference) / float(setting)) if knob == "sample_size" else 1.0
+
+
+def pooled_scatter(rows: list[dict]) -> dict[tuple[str, str], tuple[float, int]]:
+    """Sample-to-sample scatter per (knob, output) at the reference, and its degrees of freedom:
+    the standard deviation pooled over all the knob's settings, sqrt(sum n_i s_i^2 / c_i^2 /
+    sum (n_i - 1)) with ``error_std`` = s_i (over n_i seeds, ddof 0) and c_i = :func:`size_scale`.
+    Two seeds per setting give one degree of freedom each; the reference's own scatter alone (one
+    degree of freedom) is often near zero by chance."""
+    out = {}
+    for knob, output in dict.fromkeys((r["knob"], r["output"]) for r in rows):
+        ref = next((r["setting"] for r in rows if r["knob"] == knob and r["reference"]), None)  # sample_size only
+        mine = [r for r in rows if r["knob"] == knob and r["output"] == output
+                and r["n_seeds"] > 1 and math.isfinite(r["error_std"])]
+        dof = sum(r["n_seeds"] - 1 for r in mine)
+        ss = sum(r["n_seeds"] * (r["error_std"] / size_scale(knob, r["setting"], ref)) ** 2 for r in mine)
+        out[knob, output] = (math.sqrt(ss / dof) if dof else math.nan, dof)
+    return out
+
+
+def noise(sigma: float, dof: int, n: int, n_ref: int, scale: float = 1.0) -> float:
+    """Half-width of the 95 % interval of the difference of two seed means (n seeds with scatter
+    ``scale * sigma``, n_ref with ``sigma``; Student's t with the pooled ``dof``): an error below
+    it cannot be told from sample scatter."""
+    from scipy.stats import t
+    return float(t.ppf(0.975, max(dof, 1))) * sigma * math.sqrt(scale ** 2 / max(n, 1) + 1 / max(n_ref, 1))
+
+
+def seeds_needed(sigma: float, tolerance: float) -> int:
+    """Seeds per setting (and for the reference) for two standard errors of the difference,
+    2 sigma sqrt(2 / n), to fall to ``tolerance``."""
+    return max(2, math.ceil(8 * sigma ** 2 / tolerance ** 2)) if math.isfinite(sigma) else 0
 
 
 def recommended(rows: list[dict]) -> dict:
-    """Per knob, the cheapest setting whose every available output is within :data:`TOLERANCE`,
-    or, where the seeds' scatter is larger than the tolerance, within that scatter (:func:`noise`;
-    ``limited_by_scatter`` says so: more seeds or particles would be needed to resolve the
-    tolerance)."""
+    """Per knob, the setting the studies should use, and the evidence.
+
+    A setting's output is *within bounds* when its error is at most the tolerance
+    (:data:`TOLERANCE`) or, where larger, the scatter's :func:`noise` (an error the study cannot
+    tell from sample scatter; the energy balance error is an error in itself and has no such
+    allowance). The recommendation is the cheapest setting whose every output is within the
+    tolerance itself, or the base case's setting (the ``base`` rows) where that is cheaper or no
+    cheaper setting is shown to be so: a setting that passes only because the scatter hides its
+    error is not adopted. If the base setting itself is out of bounds, the cheapest more
+    expensive setting within bounds is. ``limited_by_scatter`` says that some bound is the
+    scatter's; ``seeds_needed`` is what would resolve the tolerance at that scatter.
+    """
+    sigma = pooled_scatter(rows)
+    mechanical = [o for o in OUTPUTS if o != "energy_balance_error"]
     out = {}
     for knob in dict.fromkeys(r["knob"] for r in rows):
-        options = []
+        ref_knob = next(r["reference_knob"] for r in rows if r["knob"] == knob)
+        ref = next((r for r in rows if r["knob"] == ref_knob and r["reference"]), None)
+        n_ref = ref["n_seeds"] if ref else 0
+        options = []  # (wall seconds, setting, errors, bounds, within tolerance, is base)
         for setting in dict.fromkeys(r["setting"] for r in rows if r["knob"] == knob):
             mine = [r for r in rows if r["knob"] == knob and r["setting"] == setting]
             ok = [r for r in mine if math.isfinite(r["error"])]
-            bound = {r["output"]: max(TOLERANCE[r["output"]], noise(r) if r["output"] != "energy_balance_error" else 0.0)
-                     for r in ok}
+            bound = {r["output"]: TOLERANCE[r["output"]] if r["output"] == "energy_balance_error" else
+                     max(TOLERANCE[r["output"]], noise(*sigma[knob, r["output"]], r["n_seeds"], n_ref,
+                                                       size_scale(knob, setting, ref["setting"]))) for r in ok}
             if ok and all(r["error"] <= bound[r["output"]] for r in ok) and all(r["failed"] == 0 and r["n_seeds"] for r in mine):
-                scatter = any(r["error"] > TOLERANCE[r["output"]] for r in ok)
-                options.append((mine[0]["wall_seconds"], setting, {r["output"]: r["error"] for r in ok}, scatter))
-        if options:
-            t, setting, errs, scatter = min(options, key=lambda o: o[0])
-            out[knob] = {"setting": setting, "wall_seconds": t, "errors": errs, "limited_by_scatter": scatter,
-                         "tolerance": TOLERANCE}
+                options.append((mine[0]["wall_seconds"], setting, {r["output"]: r["error"] for r in ok}, bound,
+                                all(r["error"] <= TOLERANCE[r["output"]] for r in ok), bool(mine[0].get("base"))))
+        base = next((r for r in rows if r["knob"] == knob and r.get("base")), None)
+        base_t = base["wall_seconds"] if base else math.inf
+        proven = [o for o in options if o[4] or o[5]]
+        chosen = min(proven, key=lambda o: o[0]) if proven else None
+        if chosen is None or (base and not chosen[5] and chosen[0] > base_t):  # the base is out of bounds
+            dearer = [o for o in options if o[0] > base_t]
+            chosen = min(dearer, key=lambda o: o[0]) if dearer else chosen
+        scatter = {o: sigma.get((knob, o), (math.nan, 0))[0] for o in mechanical}
+        common = {"base_setting": base["setting"] if base else None, "tolerance": TOLERANCE, "scatter": scatter,
+                  "seeds_needed": {o: seeds_needed(scatter[o], TOLERANCE[o]) for o in mechanical}}
+        if chosen:
+            t, setting, errs, bound, _, _ = chosen
+            out[knob] = {"setting": setting, "wall_seconds": t, "errors": errs, "bound": bound,
+                         "limited_by_scatter": any(bound[o] > TOLERANCE[o] for o in bound), **common}
         else:
-            out[knob] = {"setting": None, "why": "no setting within the tolerance or the scatter"}
+            out[knob] = {"setting": None, "why": "no setting within the tolerance or the scatter", **common}
     return out
 
 
@@ -134,18 +193,38 @@ def figure(rows: list[dict]):
     return fig
 
 
+def read_rows(path: Path) -> list[dict]:
+    """Rows of an ``error_vs_runtime.csv`` with their numbers and flags typed again."""
+    def typed(k, v):
+        if k in ("knob", "setting", "output", "reference_knob"):
+            return v
+        if k in ("reference", "base"):
+            return v == "True"
+        return int(v) if k in ("n_seeds", "failed") else float(v)
+    with open(path, newline="") as f:
+        return [{k: typed(k, v) for k, v in r.items()} for r in csv.DictReader(f)]
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m analysis.numerics", description=__doc__.splitlines()[0])
-    ap.add_argument("root", help="RUNS/convergence (holds cases.csv and cases/)")
+    ap.add_argument("root", nargs="?", help="RUNS/convergence (holds cases.csv and cases/)")
+    ap.add_argument("--rows", help="instead of run folders: an error_vs_runtime.csv (remakes recommended.json "
+                                   "and the figure without the runs)")
     ap.add_argument("--out", required=True)
     a = ap.parse_args(argv)
-    root, out = Path(a.root), Path(a.out)
-    rows = table(root)
-    records.write_csv(out / "error_vs_runtime.csv", rows)
+    if bool(a.root) == bool(a.rows):
+        ap.error("give either the runs' folder ROOT or --rows CSV")
+    out = Path(a.out)
+    if a.rows:
+        rows, inputs, params = read_rows(Path(a.rows)), [Path(a.rows)], {"rows": a.rows}
+    else:
+        root = Path(a.root)
+        rows = table(root)
+        records.write_csv(out / "error_vs_runtime.csv", rows)
+        inputs, params = [root / "cases.csv", *sorted((root / "cases").glob("*/summary.json"))], {"root": str(root)}
     records.write_json(out / "recommended.json", recommended(rows))
     records.write_figure(out / "fig_error_vs_runtime.png", figure(rows), "analysis/numerics.py")
-    inputs = [root / "cases.csv", *sorted((root / "cases").glob("*/summary.json"))]
-    records.write_json(out / "provenance.json", records.provenance(inputs, {"root": str(root), "tolerance": TOLERANCE}))
+    records.write_json(out / "provenance.json", records.provenance(inputs, params | {"tolerance": TOLERANCE}))
     print(f"[numerics] {len(rows)} rows -> {out}", file=sys.stderr)
     return 0
 

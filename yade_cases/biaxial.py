@@ -213,4 +213,4 @@ def finish():
     run.finish("done", summary, inputs=run.state["sample"]["template_paths"])
 
 
-run.go(scene.engines(damping=P["damping"], walls=True, energy=True, after=[PyRunner(command="control()", iterPeriod=1)]))  # control() pauses the scene at the end
+run.go(scene.engines(damping=P["damping"], walls=True, energy=True, after=[PyRunner(command="control()", iterPeriod=1)]), steps_needed)  # control() pauses the scene at the end

@@ -28,21 +28,35 @@ from yade_cases import launcher
 BASE = {"templates": "'results/clumps/library_2d/seed2_rhombus.npz'", "dim": 2, "n": 200, "strain": 0.15,
         "sigma3": 1.6e6, "young": 3.2e9, "snapshots": 5, "history_every": 100, "safety": 0.3, "inertial": 1e-3,
         "damping": 0.2}
-#: knob -> (parameter, settings, reference); quick mode uses the settings marked by QUICK.
+#: knob -> (parameter, settings, reference); quick mode uses the settings marked by QUICK. Damping
+#: is a numerical device with no converged value of its own: its reference is the quasi-static
+#: limit, the loading-rate knob's reference (slowest loading at the base damping; REFERENCE_KNOB).
 KNOBS = {
     "time_step": ("safety", [0.05, 0.1, 0.2, 0.3, 0.5, 0.8], 0.05),
     "loading_rate": ("inertial", [2e-4, 5e-4, 1e-3, 3e-3, 1e-2], 2e-4),
-    "damping": ("damping", [0.02, 0.05, 0.1, 0.2, 0.4, 0.7], 0.02),
+    "damping": ("damping", [0.02, 0.05, 0.1, 0.2, 0.4, 0.7], None),
     "spheres_per_clump": ("templates", [3, 5, 10, 20], 20),
     "sample_size": ("n", [100, 200, 400, 800], 800),
     "precision": ("build", ["yade-double", "yade-longdouble", "yade-float128"], "yade-float128"),
 }
+REFERENCE_KNOB = {"damping": "loading_rate"}
 QUICK = {"time_step": [0.1, 0.3, 0.8], "loading_rate": [3e-4, 1e-3, 1e-2], "damping": [0.05, 0.2, 0.7],
          "spheres_per_clump": [3, 10], "sample_size": [100, 200], "precision": ["yade-double", "yade-longdouble"]}
 #: Quick mode: a smaller, shorter base case (it checks the machinery, not the numbers).
 QUICK_BASE = {"n": 100, "strain": 0.06, "snapshots": 3}
-QUICK_REFERENCE = {"time_step": 0.1, "loading_rate": 3e-4, "damping": 0.05, "spheres_per_clump": 10,
+QUICK_REFERENCE = {"time_step": 0.1, "loading_rate": 3e-4, "damping": None, "spheres_per_clump": 10,
                    "sample_size": 200, "precision": "yade-longdouble"}
+
+
+def base_setting(knob: str, quick: bool):
+    """The knob's setting in the base case (what the studies use unless a cheaper one is shown to
+    be within the tolerance)."""
+    param = KNOBS[knob][0]
+    if knob == "spheres_per_clump":
+        return 10  # results/clumps/library_2d holds 10-disc clumps
+    if param == "build":
+        return "yade-double"
+    return {**BASE, **(QUICK_BASE if quick else {})}[param]
 
 
 def libraries(root: Path, counts) -> dict[int, str]:
@@ -66,7 +80,7 @@ def cases(quick: bool, root: Path) -> list[dict]:
         settings = QUICK[knob] if quick else settings
         ref = QUICK_REFERENCE[knob] if quick else ref
         libs = libraries(root, settings) if knob == "spheres_per_clump" else {}
-        for value in sorted(set(settings) | {ref}, key=str):
+        for value in sorted(set(settings) | ({ref} if ref is not None else set()), key=str):
             for seed in seeds:
                 small = quick or knob == "precision"  # float128 is about ten times slower: the small case
                 line = {**BASE, **(QUICK_BASE if small else {}), "seed": seed}
@@ -75,7 +89,8 @@ def cases(quick: bool, root: Path) -> list[dict]:
                 elif param != "build":
                     line[param] = value
                 rows.append({"description": f"{knob}__{value}__s{seed}", "knob": knob, "setting": value,
-                             "reference": value == ref, "build": value if param == "build" else "yade-double",
+                             "reference": value == ref,
+                             "reference_knob": REFERENCE_KNOB.get(knob, knob), "base": value == base_setting(knob, quick), "build": value if param == "build" else "yade-double",
                              "line": line})
     return rows
 
@@ -100,7 +115,7 @@ def main(argv=None) -> int:
     rows = cases(a.quick, root)
     table = root / "cases.table"
     line_of = write_table(table, rows)
-    records.write_csv(root / "cases.csv", [{k: r[k] for k in ("description", "knob", "setting", "reference", "build")}
+    records.write_csv(root / "cases.csv", [{k: r[k] for k in ("description", "knob", "setting", "reference", "reference_knob", "base", "build")}
                                            | {"seed": r["line"]["seed"]} for r in rows])
     double = [str(line_of[r["description"]]) for r in rows if r["build"] == "yade-double"]
     env = {**os.environ, "RUNS_ROOT": str(root)}

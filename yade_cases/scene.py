@@ -53,12 +53,15 @@ import numpy as np
 from yade import O, utils
 from yade.minieigenHP import Vector3
 from yade.wrapper import (Bo1_Box_Aabb, Bo1_Sphere_Aabb, Bo1_Wall_Aabb, Box, Facet, ForceResetter, FrictMat,
+                          GlobalStiffnessTimeStepper,
                           Ig2_Box_Sphere_ScGeom, Ig2_Sphere_Sphere_ScGeom, Ig2_Wall_Sphere_ScGeom,
                           InsertionSortCollider, InteractionLoop, Ip2_FrictMat_FrictMat_FrictPhys,
                           Law2_ScGeom_FrictPhys_CundallStrack, NewtonIntegrator, PyRunner, Sphere, Wall)
 
 from shapes import records
 from shapes.clumps import sphere_union
+
+_T0 = time.perf_counter()  # the scene's start, for the benchmark's set-up time
 
 
 def parameters(**defaults) -> dict:
@@ -560,12 +563,17 @@ class Run:
         O.pause()
 
 
-    def go(self, engines: list) -> None:
+    def go(self, engines: list, steps_needed=None) -> None:
         """Run the test to its end (the controller pauses the scene), then exit with the run's code.
 
         With ``YADE_CASES_BENCHMARK=N`` in the environment, instead run N steps with these engines
         and N more with only YADE's (the ``PyRunner`` controllers removed), print one JSON line of
         particle-steps per second for both, and exit: the benchmark of our Python engines' cost.
+        The line also holds the set-up time (start to here: preparation, consolidation),
+        ``steps_needed()`` (the test's remaining steps at this time step, when given) and, for the
+        cost study (:mod:`yade_cases.cost`), the time steps YADE's own examples would take here:
+        half of ``PWaveTimeStep()`` and ``GlobalStiffnessTimeStepper`` with safety 0.8 (the
+        triax-tutorial's), measured after the benchmark steps.
         """
         O.engines = engines
         steps = int(os.environ.get("YADE_CASES_BENCHMARK", "0"))
@@ -574,13 +582,23 @@ class Run:
             sys.exit(self.exit_code)
         n = len(particles())
         out = {"scene": self.name, "threads": O.numThreads, "particles": n,
-               "spheres": sum(len(m) for m in particles().values()), "steps": steps}
+               "spheres": sum(len(m) for m in particles().values()), "steps": steps,
+               "setup_seconds": time.perf_counter() - _T0,
+               "steps_needed": float(steps_needed()) if steps_needed else None}
         for label, engs in (("with_python", engines), ("yade_only", [e for e in engines if not isinstance(e, PyRunner)])):
             O.engines = engs
             t = time.perf_counter()
             O.run(steps, True)
             out[f"{label}_particle_steps_per_s"] = n * steps / (time.perf_counter() - t)
         out["python_overhead_ratio"] = out["yade_only_particle_steps_per_s"] / out["with_python_particle_steps_per_s"]
+        out["dt"] = float(O.dt)
+        out["dt_pwave_half"] = 0.5 * float(utils.PWaveTimeStep())
+        bare = [e for e in engines if not isinstance(e, PyRunner)]  # our controller would see the new step
+        newton = next(k for k, e in enumerate(bare) if isinstance(e, NewtonIntegrator))
+        O.engines = [*bare[:newton], GlobalStiffnessTimeStepper(timestepSafetyCoefficient=0.8, timeStepUpdateInterval=1),
+                     *bare[newton:]]
+        O.run(3, True)
+        out["dt_gst_08"] = float(O.dt)
         print("BENCHMARK " + json.dumps(out), flush=True)
         sys.exit(0)
 

@@ -178,4 +178,7 @@ def test_benchmark_mode_times_the_scene_with_and_without_our_python_engines(tmp_
     assert b["particles"] == 150 and b["steps"] == 300 and b["threads"] == 1
     assert b["with_python_particle_steps_per_s"] > 0 and b["yade_only_particle_steps_per_s"] > 0
     assert b["python_overhead_ratio"] > 1  # the controller costs something
+    # the cost study's time steps: ours is the scene's; YADE's examples' rules are measured here
+    assert b["dt"] > 0 and b["dt_pwave_half"] > 0 and b["dt_gst_08"] > 0 and b["dt_gst_08"] != b["dt"]
+    assert 0 < b["steps_needed"] and b["setup_seconds"] > 0
     assert not (run / "summary.json").exists()  # a benchmark writes no result

@@ -1,0 +1,141 @@
+"""``results/REPORT.md``: one page with every figure under ``results/`` and the headline numbers,
+each with its provenance (the script that made it, its inputs and their hashes), from the files
+under ``results/`` only: ``python -m analysis.report --out results/REPORT.md`` (the last step of
+``scripts/reproduce``).
+
+A figure's script is the ``Software`` text of its PNG (:func:`shapes.records.write_figure`); its
+inputs are the entry of the folder's ``manifest.json`` (study figures), or the ``inputs`` of the
+folder's provenance record (``provenance.json``, ``*_provenance.json``, or ``validation.json``'s
+``provenance``).
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+
+from shapes import records
+
+RESULTS = Path("results")
+SECTIONS = [("2D characterisation of the bundled grains", "characterize_2d"), ("Seed 2's eight shapes", "seed2_shapes"),
+            ("Clumps", "clumps"), ("3D grains synthesised from the 2D statistics", "synthesis"),
+            ("YADE studies", "studies"), ("Numerical quality", "numerics")]
+
+
+def figure_provenance(png: Path) -> tuple[str, dict]:
+    """(script, inputs with their SHA-256) of a figure under results/; raises ValueError naming the
+    figure when either is missing."""
+    from PIL import Image
+    with Image.open(png) as im:
+        script = im.text.get("Software", "")
+    folder = png.parent
+    inputs = None
+    manifest = folder / "manifest.json"
+    if manifest.is_file() and png.name in (m := json.loads(manifest.read_text())):
+        inputs = m[png.name]["inputs"]
+    else:
+        for cand in [folder / "provenance.json", *sorted(folder.glob("*provenance.json")), folder / "validation.json"]:
+            if cand.is_file():
+                rec = json.loads(cand.read_text())
+                rec = rec.get("provenance", rec)
+                if "inputs" in rec:
+                    inputs = rec["inputs"]
+                    break
+    if not script or inputs is None:
+        raise ValueError(f"{png}: no {'script (PNG Software text)' if not script else 'provenance record with inputs'}; "
+                         f"remake it with its script (README, 'Figures')")
+    return script, inputs
+
+
+def _rows(path: Path) -> list[dict]:
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def _num(v, fmt="{:.1f}") -> str:
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        return str(v)
+    return "-" if math.isnan(x) else fmt.format(x)
+
+
+def headlines(results: Path) -> dict[str, list[str]]:
+    """Markdown lines of headline numbers per section (what exists of them)."""
+    out = {k: [] for _, k in SECTIONS}
+    s = results / "characterize_2d" / "summary.md"
+    if s.is_file():
+        out["characterize_2d"] = s.read_text().splitlines()[2:10]
+    s = results / "seed2_shapes" / "summary.md"
+    if s.is_file():
+        out["seed2_shapes"] = s.read_text().splitlines()[1:22]
+    for lib in sorted((results / "clumps").glob("library_*/**/fidelity.csv")):
+        rows = _rows(lib)
+        vol = sorted(abs(float(r["volume_error"])) for r in rows if r["volume_error"] not in ("", "nan"))
+        if vol:
+            out["clumps"].append(f"- `{lib.parent.relative_to(results)}`: {len(rows)} clumps, median volume error "
+                                 f"{100 * vol[len(vol) // 2]:.2f} %, worst {100 * vol[-1]:.2f} %")
+    for v in sorted((results / "synthesis").glob("*/validation.json")):
+        d = json.loads(v.read_text())
+        out["synthesis"].append(f"- {d.get('group', v.parent.name)}: {d.get('n')} grains, re-projection validation "
+                                f"**{d.get('verdict')}**")
+    for s in sorted((results / "studies").glob("*/summary.csv")):
+        rows = _rows(s)
+        cells = ", ".join(f"{r['run']} {_num(r.get('peak_friction_deg'))}/{_num(r.get('critical_friction_deg'))}"
+                          for r in rows)
+        out["studies"].append(f"- `{s.parent.name}` (peak / critical-state friction angle, degrees): {cells}")
+    rec = results / "numerics" / "recommended.json"
+    if rec.is_file():
+        d = json.loads(rec.read_text())
+        out["numerics"].append("- recommended settings: " + ", ".join(f"{k} {v.get('setting')}" for k, v in d.items()))
+    st = results / "numerics" / "stability.csv"
+    if st.is_file():
+        rows = _rows(st)
+        ok = sum(r["outcome"] == r["expected"] for r in rows)
+        out["numerics"].append(f"- stability suite: {ok} of {len(rows)} cases ended as expected "
+                               f"({', '.join(sorted({r['outcome'] for r in rows}))})")
+    cost = results / "numerics" / "cost.json"
+    if cost.is_file():
+        d = json.loads(cost.read_text())
+        out["numerics"].append("- full seed-2 study on 2 cores: " + ", ".join(
+            f"{k} {v:.1f} h" for k, v in d["wall_hours_on_2_cores"].items()))
+    return out
+
+
+def report(results: Path = RESULTS) -> str:
+    """The text of REPORT.md."""
+    heads = headlines(results)
+    lines = ["# Report", "", f"Made by `analysis/report.py` from `results/` at commit {(records.git_commit().get('commit') or '?')[:12]}. "
+             "Each figure names the script that made it and its inputs (SHA-256, first 12 digits); "
+             "the README says how to remake each alone.", ""]
+    for title, key in SECTIONS:
+        folder = results / key
+        if not folder.is_dir():
+            continue
+        lines += [f"## {title}", ""] + heads[key] + ([""] if heads[key] else [])
+        for png in sorted(folder.rglob("*.png")):
+            script, inputs = figure_provenance(png)
+            rel = png.relative_to(results)
+            shown = ", ".join(f"`{k}` ({v[:12]})" for k, v in list(inputs.items())[:4])
+            more = f" and {len(inputs) - 4} more" if len(inputs) > 4 else ""
+            lines += [f"![{rel}]({rel})", "", f"`{rel}`: made by `{script}`; inputs: {shown or 'none (the code alone)'}{more}.", ""]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m analysis.report", description=__doc__.splitlines()[0])
+    ap.add_argument("--results", default=str(RESULTS))
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args(argv)
+    text = report(Path(a.results))
+    out = Path(a.out)
+    records.write_text(out, text)
+    print(f"[report] {out}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

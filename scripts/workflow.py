@@ -1,0 +1,243 @@
+"""The paper workflow behind ``scripts/reproduce [--full] [--force STEP] [--list]``: bundled
+outlines -> 2D descriptors -> 3D grains and their validation -> clumps -> YADE runs -> analysis
+-> figures and tables under ``results/`` -> ``results/REPORT.md``.
+
+Each :class:`Step` runs commands of the project's ``scripts/`` (several at once when they are
+independent, e.g. the two populations' synthesis; a study's runs go through ``scripts/batch``,
+i.e. ``yade-batch`` on all cores). A step is skipped when its stamp (``runs/.reproduce/<mode>/
+<step>.json``, local, not committed) holds the same key: the SHA-256 of its commands and of the
+contents of its inputs and code (files and folders, upstream steps' outputs among them), and its
+outputs exist. A step whose key changed starts from clean outputs; one that was interrupted with
+the same key resumes (a study's finished runs are skipped by the scene itself, an unfinished one
+resumes from its last snapshot). ``--force STEP`` reruns one step; the steps after it rerun only if
+its outputs changed. Progress: a line per step with elapsed time and ETA (from the durations the
+stamps remember, or the estimates below), and inside a study a line every 15 s with runs done.
+
+Quick mode (default, about 15 min on 2 cores): every shape stage at its published size, and the
+two studies at quick sizes (``seed2_quick``, ``seed1_quick`` tables). ``--full`` adds the reduced
+and the paper-scale studies and the numerical-quality study (hours: see README).
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+OUTLINES = "shapes/data/stoyan_sand/sand_outlines_long.csv"
+SHAPE_CODE = ["shapes", "scripts/characterize-2d", "scripts/seed2-shapes", "scripts/make-clumps", "scripts/synthesize-3d"]
+#: What a scene's results depend on (the scenes' modules and what they import from shapes/).
+SCENE_CODE = ["yade_cases/__init__.py", "yade_cases/scene.py", "yade_cases/sample.py", "yade_cases/strength.py",
+              "yade_cases/biaxial.py", "yade_cases/direct_shear.py", "shapes/__init__.py", "shapes/records.py",
+              "shapes/clumps/__init__.py", "shapes/clumps/sphere_union.py", "shapes/clumps/library.py",
+              "shapes/characterize2d/__init__.py", "shapes/characterize2d/discs.py", "scripts/batch"]
+#: Files the analysis writes into run folders: not part of a run's result.
+DERIVED = {"analysis.csv", "analysis.json"}
+LIB2D, SEA = "results/clumps/library_2d/seed2_*.npz", "results/clumps/library_3d/sea/*.npz"
+ANALYSIS_CODE = ["analysis", "shapes/records.py", "scripts/summarise-runs", "scripts/figures", "scripts/analyze"]
+
+
+@dataclass
+class Step:
+    """One stage: ``commands`` (run at once, each a list of words; ``{runs}`` is the mode's run
+    root), the files and folders its result depends on (``inputs``, ``code``), what it writes
+    (``outputs``), whether a changed key cleans them first, and its expected duration (s)."""
+    name: str
+    commands: list[list[str]]
+    inputs: list[str]
+    code: list[str]
+    outputs: list[str]
+    estimate: float
+    clean: bool = True
+    watch: str | None = None  # a study's run folder: progress lines count its finished runs
+    env: dict = field(default_factory=dict)
+
+
+def study(name: str, table: str, scene: str, figures: list[str], inputs: list[str], estimate: float) -> list[Step]:
+    """A study's runs (one yade-batch table) and its analysis (summary, snapshots, figures)."""
+    runs, out = f"{{runs}}/{table}", f"results/studies/{table}"
+    tab = f"yade_cases/tables/{table}.table"
+    return [Step(f"{name}_runs", [["scripts/batch", tab, f"yade_cases/{scene}"]], [tab, *inputs], SCENE_CODE,
+                 [runs], estimate, watch=runs),
+            Step(f"{name}_analysis", [["scripts/summarise-runs", runs, "--out", out],
+                                      ["scripts/figures", runs, "--out", out, *figures]],
+                 [runs], ANALYSIS_CODE, [out], 60, clean=False)]
+
+
+def steps(full: bool) -> list[Step]:
+    """The workflow, in order (each step's inputs come from earlier ones)."""
+    sea = [f"results/synthesis/sea/grain_{k:04d}.stl" for k in range(10)]
+    river = [f"results/synthesis/river/grain_{k:04d}.stl" for k in range(10)]
+    shear_figs = ["curves", "anisotropies", "sff", "force_pdf", "strong_network", "localisation"]
+    biax_figs = shear_figs + ["friction_vs_shape"]
+    out = [
+        Step("characterize_2d", [["scripts/characterize-2d", OUTLINES, "--out", "results/characterize_2d"]],
+             [OUTLINES], SHAPE_CODE, ["results/characterize_2d"], 25, clean=False),
+        Step("seed2_shapes", [["scripts/seed2-shapes", "--out", "results/seed2_shapes"]], [], SHAPE_CODE,
+             ["results/seed2_shapes"], 10, clean=False),
+        Step("clumps_2d", [["scripts/make-clumps", "seed2:all", OUTLINES, "--n-spheres", "10", "--out",
+                            "results/clumps/library_2d"]], [OUTLINES], SHAPE_CODE, ["results/clumps/library_2d"], 15),
+        Step("synthesis_3d", [["scripts/synthesize-3d", "--descriptors", "results/characterize_2d", "--group", g,
+                               "--n", "200", "--out", f"results/synthesis/{g}"] for g in ("sea", "river")],
+             ["results/characterize_2d/descriptors.csv", "results/characterize_2d/pca.json"], SHAPE_CODE,
+             ["results/synthesis/sea", "results/synthesis/river"], 330, clean=False),
+        Step("clumps_3d", [["scripts/make-clumps", *g, "--n-spheres", "12", "--out", f"results/clumps/library_3d/{p}",
+                            "--seed", "1"] for p, g in (("sea", sea), ("river", river))],
+             [*sea, *river], SHAPE_CODE, ["results/clumps/library_3d/sea", "results/clumps/library_3d/river"], 60),
+        *study("seed2_quick", "seed2_quick", "biaxial.py", biax_figs, [LIB2D], 300),
+        *study("seed1_quick", "seed1_quick", "direct_shear.py", shear_figs, [SEA], 240),
+    ]
+    if full:
+        out += [
+            *study("seed2_reduced", "seed2_reduced", "biaxial.py", biax_figs, [LIB2D], 420),
+            *study("seed1_reduced", "seed1_reduced", "direct_shear.py", shear_figs, [SEA], 1200),
+            *study("seed2_biaxial", "seed2_biaxial", "biaxial.py", biax_figs, [LIB2D], 10 * 3600),
+            *study("seed1_direct_shear", "seed1_direct_shear", "direct_shear.py", shear_figs,
+                   [SEA, "results/clumps/library_3d/river/*.npz"], 10 * 3600),
+            Step("convergence", [["scripts/convergence-study"]], [LIB2D, OUTLINES],
+                 SCENE_CODE + ANALYSIS_CODE + ["yade_cases/convergence.py"], ["results/numerics/error_vs_runtime.csv"],
+                 3600, clean=False),
+            Step("stability", [["scripts/stability-check"]], [LIB2D], SCENE_CODE + ANALYSIS_CODE + ["yade_cases/stability.py"],
+                 ["results/numerics/stability.csv"], 1800, clean=False),
+        ]
+    out.append(Step("report", [[sys.executable, "-m", "analysis.report", "--out", "results/REPORT.md"]],
+                    ["results/characterize_2d", "results/seed2_shapes", "results/clumps", "results/synthesis",
+                     "results/studies", "results/numerics"], ["analysis/report.py"], ["results/REPORT.md"], 5, clean=False))
+    return out
+
+
+def _files(root: Path, pattern: str):
+    for path in sorted(root.glob(pattern)) if any(c in pattern for c in "*?[") else [root / pattern]:
+        if path.is_dir():
+            yield from sorted(p for p in path.rglob("*") if p.is_file() and "__pycache__" not in p.parts
+                              and p.name not in DERIVED)
+        elif path.is_file():
+            yield path
+
+
+def digest(paths: list[str], root: Path) -> str:
+    """SHA-256 over the relative names and contents of files, folders and glob patterns (relative
+    to ``root``, or absolute; missing ones count as missing; :data:`DERIVED` files are left out)."""
+    h = hashlib.sha256()
+    for p in paths:
+        found = False
+        for f in _files(root, p):
+            found = True
+            h.update(str(f.relative_to(root) if f.is_relative_to(root) else f).encode() + b"\0")
+            with open(f, "rb") as fh:
+                for block in iter(lambda: fh.read(1 << 20), b""):
+                    h.update(block)
+        if not found:
+            h.update(f"missing {p}\n".encode())
+    return h.hexdigest()
+
+
+def key(step: Step, runs: Path, root: Path | None = None) -> str:
+    """The step's cache key: its commands, environment, inputs' and code's contents."""
+    root = root or REPO
+    words = json.dumps([step.commands, step.env]).replace(str(runs), "{runs}")
+    inputs = [p.replace("{runs}", str(runs)) for p in step.inputs]
+    return hashlib.sha256("\n".join([words, digest(inputs, root), digest(step.code, root)]).encode()).hexdigest()
+
+
+class Stamps:
+    """What the previous runs of each step left: key, state (started/done), duration."""
+
+    def __init__(self, folder: Path):
+        self.folder = folder
+
+    def get(self, name: str) -> dict:
+        p = self.folder / f"{name}.json"
+        return json.loads(p.read_text()) if p.is_file() else {}
+
+    def put(self, name: str, **data):
+        self.folder.mkdir(parents=True, exist_ok=True)
+        tmp = self.folder / f".{name}.json.tmp"
+        tmp.write_text(json.dumps(data, indent=1))
+        os.replace(tmp, self.folder / f"{name}.json")
+
+
+def _watch(folder: Path, stop: threading.Event, t0: float, every: float = 15.0):
+    while not stop.wait(every):
+        done = sum(1 for s in folder.glob("*/summary.json") if '"done"' in s.read_text())
+        started = sum(1 for d in folder.iterdir() if d.is_dir()) if folder.is_dir() else 0
+        print(f"[reproduce] {folder.name}: {done} runs done, {started - done} running or waiting, "
+              f"{time.monotonic() - t0:.0f} s in this step", file=sys.stderr, flush=True)
+
+
+def run_step(step: Step, runs: Path, root: Path | None = None) -> None:
+    """Run a step's commands at once; raise with the failing command's words if one fails."""
+    root = root or REPO
+    env = {**os.environ, "RUNS_ROOT": str(runs), **step.env}
+    procs = [(c, subprocess.Popen([w.replace("{runs}", str(runs)) for w in c], cwd=root, env=env)) for c in step.commands]
+    stop, t0 = threading.Event(), time.monotonic()
+    watcher = None
+    if step.watch:
+        watcher = threading.Thread(target=_watch, args=(Path(step.watch.replace("{runs}", str(runs))), stop, t0), daemon=True)
+        watcher.start()
+    try:
+        failed = [(c, p.wait()) for c, p in procs]
+    finally:
+        stop.set()
+    bad = [(c, rc) for c, rc in failed if rc != 0]
+    if bad:
+        raise RuntimeError("; ".join(f"`{' '.join(c)}` exited with {rc}" for c, rc in bad))
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="scripts/reproduce", description=__doc__.splitlines()[0])
+    ap.add_argument("--full", action="store_true", help="also the reduced and paper-scale studies and the numerics (hours)")
+    ap.add_argument("--force", action="append", default=[], metavar="STEP", help="rerun STEP even if cached (repeatable)")
+    ap.add_argument("--list", action="store_true", help="list the steps and whether each is cached, run nothing")
+    a = ap.parse_args(argv)
+    mode = "full" if a.full else "quick"
+    runs = Path(os.environ.get("RUNS_ROOT", REPO / "runs")).resolve()
+    todo = steps(a.full)
+    names = [s.name for s in todo]
+    unknown = [f for f in a.force if f not in names]
+    if unknown:
+        ap.error(f"--force {unknown[0]}: no such step; the steps are: {', '.join(names)}")
+    stamps = Stamps(runs / ".reproduce" / mode)
+    t0 = time.monotonic()
+    for k, step in enumerate(todo, 1):
+        kk = key(step, runs)
+        old = stamps.get(step.name)
+        outs = [Path(o.replace("{runs}", str(runs))) for o in step.outputs]
+        cached = old.get("key") == kk and old.get("state") == "done" and all((REPO / o).exists() for o in outs)
+        remaining = sum(stamps.get(s.name).get("seconds", s.estimate) for s in todo[k - 1:])
+        tag = f"[reproduce {time.monotonic() - t0:5.0f} s] {k}/{len(todo)} {step.name}"
+        if a.list:
+            print(f"{tag}: {'cached' if cached else 'to run'}")
+            continue
+        if cached and step.name not in a.force:
+            print(f"{tag}: cached", file=sys.stderr, flush=True)
+            continue
+        print(f"{tag}: running (about {stamps.get(step.name).get('seconds', step.estimate):.0f} s; "
+              f"ETA of the rest {remaining:.0f} s)", file=sys.stderr, flush=True)
+        if step.clean and old.get("key") != kk:  # new inputs or code: no stale runs or files
+            for o in outs:
+                shutil.rmtree(REPO / o, ignore_errors=True)
+        stamps.put(step.name, key=kk, state="started")
+        ts = time.monotonic()
+        try:
+            run_step(step, runs)
+        except RuntimeError as e:
+            print(f"[reproduce] step {step.name} failed: {e}. Its finished work is kept; fix the cause and run "
+                  f"scripts/reproduce{' --full' if a.full else ''} again to resume.", file=sys.stderr)
+            return 1
+        stamps.put(step.name, key=key(step, runs), state="done", seconds=time.monotonic() - ts)
+    if not a.list:
+        print(f"[reproduce {time.monotonic() - t0:5.0f} s] done: see results/REPORT.md", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,73 @@
+"""The statistics behind recommended.json (analysis/numerics.py), on constructed rows."""
+import math
+
+import pytest
+from scipy.stats import t
+
+from analysis import numerics
+
+
+def rows(knob, settings, base, reference, ref_knob=None, seeds=2):
+    """One row per (setting, output): settings = {setting: (value, std, wall seconds)} for every
+    mechanical output alike, and an energy balance error of 0.001."""
+    out = []
+    ref_value = settings[reference][0] if reference in settings else None
+    for s, (v, sd, wall) in settings.items():
+        for o in numerics.OUTPUTS:
+            energy = o == "energy_balance_error"
+            out.append({"knob": knob, "setting": s, "reference": s == reference, "reference_knob": ref_knob or knob,
+                        "base": s == base, "output": o, "value": 0.001 if energy else v,
+                        "error": 0.001 if energy else abs(v - ref_value) if ref_value is not None else math.nan,
+                        "error_std": 0.0 if energy else sd, "reference_std": 0.0, "wall_seconds": wall,
+                        "n_seeds": seeds, "failed": 0})
+    return out
+
+
+def test_pooled_scatter_is_the_root_mean_square_over_settings():
+    # two seeds per setting: ddof-1 variance = 2 s^2 (one degree of freedom each)
+    r = rows("time_step", {"0.1": (40.0, 0.3, 100), "0.3": (40.1, 0.4, 50)}, "0.3", "0.1")
+    sigma, dof = numerics.pooled_scatter(r)["time_step", "peak_friction_deg"]
+    assert dof == 2 and sigma == pytest.approx(math.sqrt((2 * 0.09 + 2 * 0.16) / 2))
+
+
+def test_sample_size_scatter_is_scaled_to_the_reference_size():
+    # ddof-0 scatter 1.0 at 100 particles is 0.5 at 400: both pool to 0.5 sqrt(2) (ddof 1) at 400
+    r = rows("sample_size", {"100": (40.0, 1.0, 10), "400": (40.0, 0.5, 40)}, "100", "400")
+    assert numerics.pooled_scatter(r)["sample_size", "peak_friction_deg"][0] == pytest.approx(0.5 * math.sqrt(2))
+
+
+def test_noise_is_the_t_interval_of_a_difference_of_means():
+    assert numerics.noise(1.0, 3, 2, 2) == pytest.approx(t.ppf(0.975, 3) * 1.0)
+    assert numerics.noise(1.0, 10, 4, 4, scale=2.0) == pytest.approx(t.ppf(0.975, 10) * math.sqrt(4 / 4 + 1 / 4))
+    assert numerics.seeds_needed(1.0, 0.5) == 32  # 2 sigma sqrt(2/n) <= 0.5
+
+
+def test_a_cheaper_setting_is_adopted_only_when_within_the_tolerance_itself():
+    # scatter 0.05: the cheap setting 0.8 is 0.2 off (within tolerance 0.5 for the friction angles
+    # but not for a_c, whose tolerance 0.01 it misses by far): within the noise? no -> not adopted
+    settings = {"0.05": (40.0, 0.01, 400), "0.3": (40.0, 0.01, 100), "0.8": (40.2, 0.01, 30)}
+    rec = numerics.recommended(rows("time_step", settings, "0.3", "0.05"))["time_step"]
+    assert rec["setting"] == "0.3" and rec["base_setting"] == "0.3"
+    # the same error with a large scatter: hidden by the scatter, still not adopted (base kept)
+    settings = {k: (v, 1.0, w) for k, (v, _, w) in settings.items()}
+    rec = numerics.recommended(rows("time_step", settings, "0.3", "0.05"))["time_step"]
+    assert rec["setting"] == "0.3" and rec["limited_by_scatter"]
+    # an error within every tolerance: the cheaper setting is adopted
+    settings = {"0.05": (40.0, 0.001, 400), "0.3": (40.0, 0.001, 100), "0.8": (40.005, 0.001, 30)}
+    assert numerics.recommended(rows("time_step", settings, "0.3", "0.05"))["time_step"]["setting"] == "0.8"
+
+
+def test_a_base_setting_out_of_bounds_gives_way_to_a_dearer_one_within_them():
+    settings = {"2e-4": (38.0, 0.01, 400), "5e-4": (38.1, 0.01, 150), "1e-3": (41.0, 0.01, 50)}
+    rec = numerics.recommended(rows("loading_rate", settings, "1e-3", "2e-4"))["loading_rate"]
+    assert rec["setting"] == "2e-4"  # 5e-4 misses the a_c tolerance (0.1 > 0.01), the reference does not
+
+
+def test_damping_is_measured_against_the_loading_rate_reference():
+    r = rows("loading_rate", {"2e-4": (38.0, 0.5, 400), "1e-3": (38.2, 0.5, 50)}, "1e-3", "2e-4")
+    r += rows("damping", {"0.02": (45.0, 0.5, 60), "0.2": (38.2, 0.5, 50)}, "0.2", None, ref_knob="loading_rate")
+    for x in r:
+        if x["knob"] == "damping" and x["output"] != "energy_balance_error":
+            x["error"] = abs(x["value"] - 38.0)
+    rec = numerics.recommended(r)["damping"]
+    assert rec["setting"] == "0.2" and rec["errors"]["peak_friction_deg"] == pytest.approx(0.2)

@@ -1,0 +1,105 @@
+"""The paper workflow (scripts/workflow.py behind scripts/reproduce): its cache, resume and force
+semantics on toy steps, the real step list's consistency, and the report's provenance."""
+import importlib.util
+import sys
+
+import pytest
+
+from conftest import REPO
+
+spec = importlib.util.spec_from_file_location("workflow", REPO / "scripts" / "workflow.py")
+wf = sys.modules.setdefault("workflow", importlib.util.module_from_spec(spec))
+spec.loader.exec_module(wf)
+
+
+@pytest.fixture
+def toy(tmp_path, monkeypatch):
+    """Two steps in tmp_path: a copies in.txt (code: code.py), b doubles a's output, unless
+    the file 'fail_b' exists."""
+    (tmp_path / "in.txt").write_text("x\n")
+    (tmp_path / "code.py").write_text("# v1\n")
+    steps = [wf.Step("make_a", [["sh", "-c", "echo run >> log_a; cp in.txt a.txt"]], ["in.txt"], ["code.py"], ["a.txt"], 1),
+             wf.Step("make_b", [["sh", "-c", "test ! -e fail_b && echo run >> log_b && cat a.txt a.txt > b.txt"]],
+                     ["a.txt"], [], ["b.txt"], 1)]
+    monkeypatch.setattr(wf, "REPO", tmp_path)
+    monkeypatch.setattr(wf, "steps", lambda full: steps)
+    monkeypatch.setenv("RUNS_ROOT", str(tmp_path / "runs"))
+    return tmp_path
+
+
+def runs_of(root, name):
+    p = root / f"log_{name}"
+    return len(p.read_text().splitlines()) if p.exists() else 0
+
+
+def test_a_second_run_only_checks_the_cache(toy):
+    assert wf.main([]) == 0 and wf.main([]) == 0
+    assert (runs_of(toy, "a"), runs_of(toy, "b")) == (1, 1)
+    assert (toy / "b.txt").read_text() == "x\nx\n"
+
+
+def test_a_changed_input_reruns_its_step_and_those_downstream(toy):
+    wf.main([])
+    (toy / "in.txt").write_text("y\n")
+    wf.main([])
+    assert (runs_of(toy, "a"), runs_of(toy, "b")) == (2, 2) and (toy / "b.txt").read_text() == "y\ny\n"
+
+
+def test_changed_code_or_force_rerun_downstream_only_if_outputs_changed(toy):
+    wf.main([])
+    (toy / "code.py").write_text("# v2\n")  # a reruns, its output is the same: b stays cached
+    wf.main([])
+    wf.main(["--force", "make_a"])
+    assert (runs_of(toy, "a"), runs_of(toy, "b")) == (3, 1)
+
+
+def test_a_failed_step_keeps_the_finished_ones_and_resumes(toy, capsys):
+    (toy / "fail_b").write_text("")
+    assert wf.main([]) == 1
+    assert "make_b failed" in capsys.readouterr().err
+    (toy / "fail_b").unlink()
+    assert wf.main([]) == 0
+    assert (runs_of(toy, "a"), runs_of(toy, "b")) == (1, 1)
+
+
+def test_an_unknown_forced_step_is_named(toy, capsys):
+    with pytest.raises(SystemExit):
+        wf.main(["--force", "make_c"])
+    assert "make_c" in capsys.readouterr().err
+
+
+def test_the_derived_analysis_files_do_not_change_a_runs_key(tmp_path):
+    (tmp_path / "r").mkdir()
+    (tmp_path / "r" / "history.csv").write_text("1\n")
+    before = wf.digest(["r"], tmp_path)
+    (tmp_path / "r" / "analysis.csv").write_text("derived\n")
+    assert wf.digest(["r"], tmp_path) == before
+    (tmp_path / "r" / "history.csv").write_text("2\n")
+    assert wf.digest(["r"], tmp_path) != before
+
+
+@pytest.mark.parametrize("full", [False, True])
+def test_every_input_and_code_path_exists_or_is_made_by_an_earlier_step(full):
+    made = []
+    for step in wf.steps(full):
+        for p in step.inputs:
+            p = p.replace("{runs}", "runs")
+            from_earlier = any(p == o or p.startswith(o.replace("{runs}", "runs").rstrip("/") + "/") for o in made)
+            assert from_earlier or list(REPO.glob(p)) or (REPO / p).exists(), f"{step.name}: input {p}"
+        for c in step.code:
+            assert (REPO / c).exists(), f"{step.name}: code {c}"
+        for cmd in step.commands:
+            assert cmd[0].startswith("/") or (REPO / cmd[0]).is_file(), f"{step.name}: command {cmd[0]}"
+        made += [o.replace("{runs}", "runs") for o in step.outputs]
+
+
+def test_every_committed_figure_names_its_script_and_inputs():
+    from analysis import report
+    pngs = sorted((REPO / "results").rglob("*.png"))
+    assert len(pngs) > 20
+    for png in pngs:
+        script, inputs = report.figure_provenance(png)
+        assert script.split()[0].split("/")[0] in ("scripts", "analysis", "shapes"), (png, script)
+        assert isinstance(inputs, dict)
+    text = report.report(REPO / "results")
+    assert all(str(p.relative_to(REPO / "results")) in text for p in pngs)

@@ -1,0 +1,141 @@
+"""Price of the full seed-2 study (``yade_cases/tables/seed2_biaxial.table``: 8 shapes x 5 confining
+pressures, 2000 particles, 30 % strain) at our settings against the settings of YADE's own
+triaxial examples, measured on sample runs side by side: ``scripts/cost-study``.
+
+Our settings (the base case of the convergence study, kept by ``results/numerics/recommended.json``):
+time step 0.3 of the stiffness estimate (:func:`yade_cases.scene.time_step`), inertial number 1e-3,
+local damping 0.2, a Python controller (``PyRunner``, every step). YADE's triaxial examples
+(``examples/triax-tutorial/script-session1.py``; ``examples/test/triax-basic.py``;
+``doc/sphinx/tutorial/peri-triax.py``): ``GlobalStiffnessTimeStepper`` with safety 0.8, or
+``0.5 * PWaveTimeStep()``; strain rates of 0.01-0.02 1/s, which on their own samples (1000-2000
+spheres of about 0.1 m and 1 m, 10-50 kPa, 2600 kg/m^3) are inertial numbers of 1e-3 to 2e-3,
+the rate we use; damping 0.1-0.4; a C++ stress controller (``TriaxialStressController``), which
+costs what YADE's own engines cost (our scene with its ``PyRunner`` removed). Transferred through
+the inertial number, the two differ in the time step and in the controller's cost; damping
+costs nothing per step.
+
+Measured: each of the eight shapes on its seed2_reduced line (400 particles, 1.6 MPa) and one
+full-size line (rhombus, 2000 particles, 1.6 MPa) in benchmark mode (:meth:`yade_cases.scene.Run.go`):
+particle-steps per second with our controller and with YADE's engines only, the set-up time
+(preparation and consolidation) and the time step of each rule on the same prepared sample.
+Extrapolated: per line of the full table, steps = steps_needed x (strain ratio) x sqrt(1.6 MPa /
+sigma_3) (the rate is fixed by the inertial number, the step by the stiffness, which the study
+keeps fixed), at the shape's throughput scaled to 2000 particles (per particle-step cost is
+checked on the full-size line), plus the full-size set-up time, over two cores (two one-thread
+yade-batch jobs at once; a second thread per job gains nothing: results/benchmarks/scenes.txt).
+Writes ``results/numerics/cost.csv`` (one row per rule and measured line), ``cost.json``
+(totals, ratios, the equivalent safety factors and what the convergence study says at them) and
+``cost_provenance.json``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+from shapes import records
+from yade_cases import launcher
+
+TABLES = launcher.REPO / "yade_cases" / "tables"
+REDUCED, FULL = TABLES / "seed2_reduced.table", TABLES / "seed2_biaxial.table"
+FULL_SIZE_CHECK = "rhombus_1600kPa"  # the full-size line measured
+RULES = {"ours": ("dt", "with_python_particle_steps_per_s"),
+         "yade_gst_0.8": ("dt_gst_08", "yade_only_particle_steps_per_s"),
+         "yade_pwave_0.5": ("dt_pwave_half", "yade_only_particle_steps_per_s")}
+CORES = 2
+
+
+def table_lines(path: Path) -> list[dict]:
+    """The lines of a yade-batch table: dicts of the header's columns plus ``line`` (its number)."""
+    text = path.read_text().splitlines()
+    rows = [(k + 1, ln.split()) for k, ln in enumerate(text) if ln.strip() and not ln.startswith("#")]
+    head = rows[0][1]
+    return [dict(zip(head, vals)) | {"line": k} for k, vals in rows[1:]]
+
+
+def measure(table: Path, line: int, steps: int, runs: Path, samples: Path) -> dict:
+    """One benchmark-mode run of a table line (one thread): the scene's BENCHMARK JSON."""
+    env = {"YADE_BATCH": f"{table}:{line}", "YADE_CASES_BENCHMARK": str(steps), "RUNS_ROOT": str(runs),
+           "SAMPLES_ROOT": str(samples)}
+    res = launcher.run(launcher.REPO / "yade_cases" / "biaxial.py", threads=1, env=env, cwd=launcher.REPO)
+    found = [ln for ln in res.stdout.splitlines() if ln.startswith("BENCHMARK ")]
+    if res.returncode != 0 or not found:
+        raise RuntimeError(f"{table.name} line {line} failed:\n{res.stdout[-2000:]}\n{res.stderr[-2000:]}")
+    return json.loads(found[-1][len("BENCHMARK "):])
+
+
+def shape(description: str) -> str:
+    return description.split("_")[0]
+
+
+def extrapolate(bench: dict[str, dict], full_check: dict, full: list[dict], reduced: dict[str, dict]) -> dict:
+    """Wall time of every line of the full table under each rule (s), from the measurements."""
+    per_rule = {}
+    for rule, (dt_key, speed_key) in RULES.items():
+        total, lines = 0.0, []
+        for ln in full:
+            b = bench[shape(ln["description"])]
+            red = reduced[shape(ln["description"])]
+            n = int(ln["n"])
+            steps = (b["steps_needed"] * b["dt"] / b[dt_key]) * (float(ln["strain"]) / float(red["strain"])) \
+                * math.sqrt(float(red["sigma3"]) / float(ln["sigma3"]))
+            seconds = full_check["setup_seconds"] + steps * n / b[speed_key]
+            lines.append({"description": ln["description"], "steps": steps, "seconds": seconds})
+            total += seconds
+        per_rule[rule] = {"core_seconds": total, "wall_hours_on_2_cores": total / CORES / 3600, "lines": lines}
+    return per_rule
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="scripts/cost-study", description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=1000, help="benchmark steps per engine set (default 1000)")
+    ap.add_argument("--out", default=str(launcher.REPO / "results" / "numerics"))
+    a = ap.parse_args(argv)
+    out = Path(a.out)
+    reduced = {shape(r["description"]): r for r in table_lines(REDUCED)}
+    full = table_lines(FULL)
+    check = next(r for r in full if r["description"] == FULL_SIZE_CHECK)
+    bench, rows = {}, []
+    with tempfile.TemporaryDirectory() as tmp:
+        samples = Path(os.environ.get("SAMPLES_ROOT", Path(tmp) / "samples"))
+        for s, r in reduced.items():
+            print(f"[cost] {REDUCED.name}:{r['line']} {r['description']} ({a.steps} steps)", file=sys.stderr, flush=True)
+            bench[s] = measure(REDUCED, r["line"], a.steps, Path(tmp) / "runs", samples)
+        print(f"[cost] {FULL.name}:{check['line']} {check['description']} (full size)", file=sys.stderr, flush=True)
+        full_check = measure(FULL, check["line"], a.steps, Path(tmp) / "runs", samples)
+    for desc, b in [(reduced[s]["description"], bench[s]) for s in bench] + [(check["description"] + "_n2000", full_check)]:
+        for rule, (dt_key, speed_key) in RULES.items():
+            rows.append({"line": desc, "rule": rule, "particles": b["particles"], "spheres": b["spheres"], "dt": b[dt_key],
+                         "equivalent_safety": 0.3 * b[dt_key] / b["dt"], "particle_steps_per_s": b[speed_key],
+                         "setup_seconds": b["setup_seconds"], "python_overhead_ratio": b["python_overhead_ratio"]})
+    per_rule = extrapolate(bench, full_check, full, reduced)
+    rb = bench[shape(check["description"])]
+    per_particle = {"n400": rb["with_python_particle_steps_per_s"], "n2000": full_check["with_python_particle_steps_per_s"]}
+    numerics = json.loads((launcher.REPO / "results" / "numerics" / "recommended.json").read_text())
+    summary = {
+        "study": FULL.name, "lines": len(full), "cores": CORES,
+        "wall_hours_on_2_cores": {k: v["wall_hours_on_2_cores"] for k, v in per_rule.items()},
+        "cost_ratio_example_over_ours": {k: per_rule[k]["core_seconds"] / per_rule["ours"]["core_seconds"] for k in per_rule},
+        "equivalent_safety_median": {k: sorted(r["equivalent_safety"] for r in rows if r["rule"] == k)[len(bench) // 2] for k in RULES},
+        "particle_steps_per_s_rhombus": per_particle,
+        "full_size_setup_seconds": full_check["setup_seconds"],
+        "convergence_time_step_errors": {"note": "errors of the time_step knob (results/numerics/error_vs_runtime.csv) at the "
+                                                 "safety factors nearest to the examples' equivalent ones",
+                                         "recommended": numerics["time_step"]},
+        "per_line": per_rule,
+    }
+    records.write_csv(out / "cost.csv", rows)
+    records.write_json(out / "cost.json", summary)
+    records.write_json(out / "cost_provenance.json", records.provenance([REDUCED, FULL], {"steps": a.steps, "rules": RULES}))
+    for k, v in summary["wall_hours_on_2_cores"].items():
+        print(f"[cost] {k:16s} full seed-2 study: {v:6.1f} h on 2 cores, "
+              f"{summary['cost_ratio_example_over_ours'][k]:.2f} x ours; equivalent safety {summary['equivalent_safety_median'][k]:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
