@@ -224,7 +224,9 @@ def main(argv=None) -> int:
         inputs, params = [root / "cases.csv", *sorted((root / "cases").glob("*/summary.json"))], {"root": str(root)}
     records.write_json(out / "recommended.json", recommended(rows))
     records.write_figure(out / "fig_error_vs_runtime.png", figure(rows), "analysis/numerics.py")
-    records.write_json(out / "provenance.json", records.provenance(inputs, params | {"tolerance": TOLERANCE}))
+    # from the CSV alone, the runs' own provenance (provenance.json) stays; this says what was remade
+    name = "provenance_rederived.json" if a.rows else "provenance.json"
+    records.write_json(out / name, records.provenance(inputs, params | {"tolerance": TOLERANCE}))
     print(f"[numerics] {len(rows)} rows -> {out}", file=sys.stderr)
     return 0
 
