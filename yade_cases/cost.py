@@ -90,6 +90,22 @@ def extrapolate(bench: dict[str, dict], full_check: dict, full: list[dict], redu
     return per_rule
 
 
+def accuracy(safety: dict[str, float]) -> dict:
+    """What the convergence study says at each rule's equivalent safety factor: the time_step
+    knob's errors at the nearest studied setting (``results/numerics/error_vs_runtime.csv``), and
+    whether the factor lies within the studied range at all."""
+    import csv
+    with open(launcher.REPO / "results" / "numerics" / "error_vs_runtime.csv", newline="") as f:
+        rows = [r for r in csv.DictReader(f) if r["knob"] == "time_step"]
+    studied = sorted({float(r["setting"]) for r in rows})
+    out = {}
+    for rule, sf in safety.items():
+        near = min(studied, key=lambda x: abs(math.log(x / sf)))
+        out[rule] = {"equivalent_safety": sf, "nearest_studied": near, "within_studied_range": studied[0] <= sf <= studied[-1],
+                     "errors_there": {r["output"]: float(r["error"]) for r in rows if float(r["setting"]) == near}}
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="scripts/cost-study", description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=1000, help="benchmark steps per engine set (default 1000)")
@@ -115,7 +131,6 @@ def main(argv=None) -> int:
     per_rule = extrapolate(bench, full_check, full, reduced)
     rb = bench[shape(check["description"])]
     per_particle = {"n400": rb["with_python_particle_steps_per_s"], "n2000": full_check["with_python_particle_steps_per_s"]}
-    numerics = json.loads((launcher.REPO / "results" / "numerics" / "recommended.json").read_text())
     summary = {
         "study": FULL.name, "lines": len(full), "cores": CORES,
         "wall_hours_on_2_cores": {k: v["wall_hours_on_2_cores"] for k, v in per_rule.items()},
@@ -123,9 +138,7 @@ def main(argv=None) -> int:
         "equivalent_safety_median": {k: sorted(r["equivalent_safety"] for r in rows if r["rule"] == k)[len(bench) // 2] for k in RULES},
         "particle_steps_per_s_rhombus": per_particle,
         "full_size_setup_seconds": full_check["setup_seconds"],
-        "convergence_time_step_errors": {"note": "errors of the time_step knob (results/numerics/error_vs_runtime.csv) at the "
-                                                 "safety factors nearest to the examples' equivalent ones",
-                                         "recommended": numerics["time_step"]},
+        "accuracy": accuracy({k: sorted(r["equivalent_safety"] for r in rows if r["rule"] == k)[len(bench) // 2] for k in RULES}),
         "per_line": per_rule,
     }
     records.write_csv(out / "cost.csv", rows)
