@@ -57,7 +57,7 @@ class Step:
     outputs: list[str]
     estimate: float
     clean: bool = True
-    watch: str | None = None  # a study's run folder: progress lines count its finished runs
+    watch: tuple[str, str] | None = None  # (a study's run folder, its table): progress lines count its finished runs
     env: dict = field(default_factory=dict)
 
 
@@ -66,7 +66,7 @@ def study(name: str, table: str, scene: str, figures: list[str], inputs: list[st
     runs, out = f"{{runs}}/{table}", f"results/studies/{table}"
     tab = f"yade_cases/tables/{table}.table"
     return [Step(f"{name}_runs", [["scripts/batch", tab, f"yade_cases/{scene}"]], [tab, *inputs], SCENE_CODE,
-                 [runs], estimate, watch=runs),
+                 [runs], estimate, watch=(runs, tab)),
             Step(f"{name}_analysis", [["scripts/summarise-runs", runs, "--out", out],
                                       ["scripts/figures", runs, "--out", out, *figures]],
                  [runs], ANALYSIS_CODE, [out], 60, clean=False)]
@@ -165,12 +165,26 @@ class Stamps:
         os.replace(tmp, self.folder / f"{name}.json")
 
 
-def _watch(folder: Path, stop: threading.Event, t0: float, every: float = 15.0):
+def _last_progress(log: Path) -> str:
+    """The newest progress line of a run's log (stage, strain, stress ratio, ETA), or ''."""
+    try:
+        lines = [ln for ln in log.read_text(errors="replace").splitlines() if ln.startswith("[")]
+    except OSError:
+        return ""
+    return lines[-1] if lines else ""
+
+
+def _watch(folder: Path, table: Path, stop: threading.Event, t0: float, every: float = 15.0):
+    """Every ``every`` s: runs done out of the table's, and the newest line of each running one."""
+    total = sum(1 for ln in table.read_text().splitlines() if ln.strip() and not ln.startswith("#")) - 1
     while not stop.wait(every):
-        done = sum(1 for s in folder.glob("*/summary.json") if '"done"' in s.read_text())
-        started = sum(1 for d in folder.iterdir() if d.is_dir()) if folder.is_dir() else 0
-        print(f"[reproduce] {folder.name}: {done} runs done, {started - done} running or waiting, "
-              f"{time.monotonic() - t0:.0f} s in this step", file=sys.stderr, flush=True)
+        dirs = sorted(d for d in folder.iterdir() if d.is_dir()) if folder.is_dir() else []
+        done = [d for d in dirs if (d / "summary.json").is_file() and '"done"' in (d / "summary.json").read_text()]
+        print(f"[reproduce] {folder.name}: {len(done)}/{total} runs done, {time.monotonic() - t0:.0f} s in this step",
+              file=sys.stderr, flush=True)
+        for d in dirs:
+            if d not in done and (line := _last_progress(folder.parent / "logs" / f"{d.name}.log")):
+                print(f"[reproduce]   {line}", file=sys.stderr, flush=True)
 
 
 def run_step(step: Step, runs: Path, root: Path | None = None) -> None:
@@ -181,7 +195,9 @@ def run_step(step: Step, runs: Path, root: Path | None = None) -> None:
     stop, t0 = threading.Event(), time.monotonic()
     watcher = None
     if step.watch:
-        watcher = threading.Thread(target=_watch, args=(Path(step.watch.replace("{runs}", str(runs))), stop, t0), daemon=True)
+        folder, table = step.watch
+        watcher = threading.Thread(target=_watch, args=(Path(folder.replace("{runs}", str(runs))), root / table, stop, t0),
+                                   daemon=True)
         watcher.start()
     try:
         failed = [(c, p.wait()) for c, p in procs]
@@ -222,9 +238,12 @@ def main(argv=None) -> int:
             continue
         print(f"{tag}: running (about {stamps.get(step.name).get('seconds', step.estimate):.0f} s; "
               f"ETA of the rest {remaining:.0f} s)", file=sys.stderr, flush=True)
-        if step.clean and old.get("key") != kk:  # new inputs or code: no stale runs or files
+        if step.clean and (old.get("key") != kk or step.name in a.force):  # no stale runs or files
             for o in outs:
-                shutil.rmtree(REPO / o, ignore_errors=True)
+                if (REPO / o).is_dir():
+                    shutil.rmtree(REPO / o)
+                elif (REPO / o).exists():
+                    (REPO / o).unlink()
         stamps.put(step.name, key=kk, state="started")
         ts = time.monotonic()
         try:

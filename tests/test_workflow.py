@@ -53,6 +53,22 @@ def test_changed_code_or_force_rerun_downstream_only_if_outputs_changed(toy):
     assert (runs_of(toy, "a"), runs_of(toy, "b")) == (3, 1)
 
 
+def test_an_interrupted_step_keeps_its_outputs_and_a_forced_one_starts_clean(toy, monkeypatch):
+    step = wf.Step("make_a", [["sh", "-c", "cat a.txt > seen.txt 2>/dev/null; cp in.txt a.txt"]], ["in.txt"], [], ["a.txt"], 1)
+    monkeypatch.setattr(wf, "steps", lambda full: [step])
+    wf.main([])
+    (toy / "a.txt").write_text("partial\n")  # as a killed step leaves it: stamp 'started', same key
+    st = wf.Stamps(toy / "runs" / ".reproduce" / "quick")
+    st.put("make_a", **(st.get("make_a") | {"state": "started"}))
+    wf.main([])
+    assert (toy / "seen.txt").read_text() == "partial\n"  # resumed on what was there
+    (toy / "in.txt").write_text("changed\n")  # a new key: the step starts from clean outputs
+    wf.main([])
+    assert (toy / "seen.txt").read_text() == ""
+    wf.main(["--force", "make_a"])  # forced: from clean outputs too
+    assert (toy / "seen.txt").read_text() == "" and (toy / "a.txt").read_text() == "changed\n"
+
+
 def test_a_failed_step_keeps_the_finished_ones_and_resumes(toy, capsys):
     (toy / "fail_b").write_text("")
     assert wf.main([]) == 1
