@@ -13,7 +13,7 @@ resumes from its last snapshot). ``--force STEP`` reruns one step; the steps aft
 its outputs changed. Progress: a line per step with elapsed time and ETA (from the durations the
 stamps remember, or the estimates below), and inside a study a line every 15 s with runs done.
 
-Quick mode (default, about 15 min on 2 cores): every shape stage at its published size, and the
+Quick mode (default, about 11 min on 2 cores): every shape stage at its published size, and the
 two studies at quick sizes (``seed2_quick``, ``seed1_quick`` tables). ``--full`` adds the reduced
 and the paper-scale studies and the numerical-quality study (hours: see README).
 """
@@ -69,7 +69,7 @@ def study(name: str, table: str, scene: str, figures: list[str], inputs: list[st
                  [runs], estimate, watch=(runs, tab)),
             Step(f"{name}_analysis", [["scripts/summarise-runs", runs, "--out", out],
                                       ["scripts/figures", runs, "--out", out, *figures]],
-                 [runs], ANALYSIS_CODE, [out], 60, clean=False)]
+                 [runs], ANALYSIS_CODE, [out], 15, clean=False)]
 
 
 def steps(full: bool) -> list[Step]:
@@ -80,20 +80,20 @@ def steps(full: bool) -> list[Step]:
     biax_figs = shear_figs + ["friction_vs_shape"]
     out = [
         Step("characterize_2d", [["scripts/characterize-2d", OUTLINES, "--out", "results/characterize_2d"]],
-             [OUTLINES], SHAPE_CODE, ["results/characterize_2d"], 25, clean=False),
+             [OUTLINES], SHAPE_CODE, ["results/characterize_2d"], 5, clean=False),
         Step("seed2_shapes", [["scripts/seed2-shapes", "--out", "results/seed2_shapes"]], [], SHAPE_CODE,
-             ["results/seed2_shapes"], 10, clean=False),
+             ["results/seed2_shapes"], 2, clean=False),
         Step("clumps_2d", [["scripts/make-clumps", "seed2:all", OUTLINES, "--n-spheres", "10", "--out",
-                            "results/clumps/library_2d"]], [OUTLINES], SHAPE_CODE, ["results/clumps/library_2d"], 15),
+                            "results/clumps/library_2d"]], [OUTLINES], SHAPE_CODE, ["results/clumps/library_2d"], 20),
         Step("synthesis_3d", [["scripts/synthesize-3d", "--descriptors", "results/characterize_2d", "--group", g,
                                "--n", "200", "--out", f"results/synthesis/{g}"] for g in ("sea", "river")],
              ["results/characterize_2d/descriptors.csv", "results/characterize_2d/pca.json"], SHAPE_CODE,
-             ["results/synthesis/sea", "results/synthesis/river"], 330, clean=False),
+             ["results/synthesis/sea", "results/synthesis/river"], 320, clean=False),
         Step("clumps_3d", [["scripts/make-clumps", *g, "--n-spheres", "12", "--out", f"results/clumps/library_3d/{p}",
                             "--seed", "1"] for p, g in (("sea", sea), ("river", river))],
-             [*sea, *river], SHAPE_CODE, ["results/clumps/library_3d/sea", "results/clumps/library_3d/river"], 60),
-        *study("seed2_quick", "seed2_quick", "biaxial.py", biax_figs, [LIB2D], 300),
-        *study("seed1_quick", "seed1_quick", "direct_shear.py", shear_figs, [SEA], 240),
+             [*sea, *river], SHAPE_CODE, ["results/clumps/library_3d/sea", "results/clumps/library_3d/river"], 45),
+        *study("seed2_quick", "seed2_quick", "biaxial.py", biax_figs, [LIB2D], 140),
+        *study("seed1_quick", "seed1_quick", "direct_shear.py", shear_figs, [SEA], 80),
     ]
     if full:
         out += [
