@@ -7,10 +7,11 @@ independent, e.g. the two populations' synthesis; a study's runs go through ``sc
 i.e. ``yade-batch`` on all cores). A step is skipped when its stamp (``runs/.reproduce/<mode>/
 <step>.json``, local, not committed) holds the same key: the SHA-256 of its commands and of the
 contents of its inputs and code (files and folders, upstream steps' outputs among them), and its
-outputs exist. A step whose key changed starts from clean outputs; one that was interrupted with
-the same key resumes (a study's finished runs are skipped by the scene itself, an unfinished one
+outputs exist. A step whose key changed starts from clean outputs (the old ones are kept as
+``<name>.stale``); one that was interrupted with the same key resumes (a study's finished runs are skipped by the scene itself, an unfinished one
 resumes from its last snapshot). ``--force STEP`` reruns one step; the steps after it rerun only if
-its outputs changed. Progress: a line per step with elapsed time and ETA (from the durations the
+its outputs changed. ``--adopt STEP`` takes a step's present outputs as done (run folders
+collected from a cluster, say). Progress: a line per step with elapsed time and ETA (from the durations the
 stamps remember, or the estimates below), and inside a study a line every 15 s with runs done.
 
 Quick mode (default, about 11 min on 2 cores): every shape stage at its published size, and the
@@ -99,9 +100,9 @@ def steps(full: bool) -> list[Step]:
         out += [
             *study("seed2_reduced", "seed2_reduced", "biaxial.py", biax_figs, [LIB2D], 420),
             *study("seed1_reduced", "seed1_reduced", "direct_shear.py", shear_figs, [SEA], 1200),
-            *study("seed2_biaxial", "seed2_biaxial", "biaxial.py", biax_figs, [LIB2D], 10 * 3600),
+            *study("seed2_biaxial", "seed2_biaxial", "biaxial.py", biax_figs, [LIB2D], 8.3 * 3600),  # results/numerics/cost.json
             *study("seed1_direct_shear", "seed1_direct_shear", "direct_shear.py", shear_figs,
-                   [SEA, "results/clumps/library_3d/river/*.npz"], 10 * 3600),
+                   [SEA, "results/clumps/library_3d/river/*.npz"], 250 * 3600),  # README: a cluster job
             Step("convergence", [["scripts/convergence-study"]], [LIB2D, OUTLINES],
                  SCENE_CODE + ANALYSIS_CODE + ["yade_cases/convergence.py"], ["results/numerics/error_vs_runtime.csv"],
                  3600, clean=False),
@@ -187,6 +188,20 @@ def _watch(folder: Path, table: Path, stop: threading.Event, t0: float, every: f
                 print(f"[reproduce]   {line}", file=sys.stderr, flush=True)
 
 
+def set_aside(path: Path) -> None:
+    """Move a step's old output out of the way (``<name>.stale``, replacing an older one): a step
+    that reruns starts clean, and nothing already computed is deleted by it."""
+    if not path.exists():
+        return
+    stale = path.with_name(path.name + ".stale")
+    if stale.is_dir():
+        shutil.rmtree(stale)
+    elif stale.exists():
+        stale.unlink()
+    os.replace(path, stale)
+    print(f"[reproduce] kept the previous {path.name} as {stale.name}", file=sys.stderr, flush=True)
+
+
 def run_step(step: Step, runs: Path, root: Path | None = None) -> None:
     """Run a step's commands at once; raise with the failing command's words if one fails."""
     root = root or REPO
@@ -212,15 +227,17 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="scripts/reproduce", description=__doc__.splitlines()[0])
     ap.add_argument("--full", action="store_true", help="also the reduced and paper-scale studies and the numerics (hours)")
     ap.add_argument("--force", action="append", default=[], metavar="STEP", help="rerun STEP even if cached (repeatable)")
+    ap.add_argument("--adopt", action="append", default=[], metavar="STEP",
+                    help="take STEP's present outputs as done (e.g. run folders collected from a cluster)")
     ap.add_argument("--list", action="store_true", help="list the steps and whether each is cached, run nothing")
     a = ap.parse_args(argv)
     mode = "full" if a.full else "quick"
     runs = Path(os.environ.get("RUNS_ROOT", REPO / "runs")).resolve()
     todo = steps(a.full)
     names = [s.name for s in todo]
-    unknown = [f for f in a.force if f not in names]
+    unknown = [f for f in a.force + a.adopt if f not in names]
     if unknown:
-        ap.error(f"--force {unknown[0]}: no such step; the steps are: {', '.join(names)}")
+        ap.error(f"--force/--adopt {unknown[0]}: no such step; the steps are: {', '.join(names)}")
     stamps = Stamps(runs / ".reproduce" / mode)
     t0 = time.monotonic()
     for k, step in enumerate(todo, 1):
@@ -238,12 +255,17 @@ def main(argv=None) -> int:
             continue
         print(f"{tag}: running (about {stamps.get(step.name).get('seconds', step.estimate):.0f} s; "
               f"ETA of the rest {remaining:.0f} s)", file=sys.stderr, flush=True)
+        if step.name in a.adopt:
+            if not all((REPO / o).exists() for o in outs):
+                print(f"[reproduce] --adopt {step.name}: its outputs {[str(o) for o in outs]} are not all there",
+                      file=sys.stderr)
+                return 2
+            stamps.put(step.name, key=kk, state="done", seconds=old.get("seconds", step.estimate), adopted=True)
+            print(f"{tag}: adopted as it is", file=sys.stderr, flush=True)
+            continue
         if step.clean and (old.get("key") != kk or step.name in a.force):  # no stale runs or files
             for o in outs:
-                if (REPO / o).is_dir():
-                    shutil.rmtree(REPO / o)
-                elif (REPO / o).exists():
-                    (REPO / o).unlink()
+                set_aside(REPO / o)
         stamps.put(step.name, key=kk, state="started")
         ts = time.monotonic()
         try:

@@ -67,6 +67,14 @@ def test_an_interrupted_step_keeps_its_outputs_and_a_forced_one_starts_clean(toy
     assert (toy / "seen.txt").read_text() == ""
     wf.main(["--force", "make_a"])  # forced: from clean outputs too
     assert (toy / "seen.txt").read_text() == "" and (toy / "a.txt").read_text() == "changed\n"
+    assert (toy / "a.txt.stale").read_text() == "changed\n"  # the previous output, set aside
+
+
+def test_adopted_outputs_count_as_done(toy):
+    (toy / "a.txt").write_text("from the cluster\n")
+    assert wf.main(["--adopt", "make_a"]) == 0
+    assert runs_of(toy, "a") == 0 and (toy / "b.txt").read_text() == "from the cluster\nfrom the cluster\n"
+    assert wf.main([]) == 0 and runs_of(toy, "a") == 0  # cached from then on
 
 
 def test_a_failed_step_keeps_the_finished_ones_and_resumes(toy, capsys):
