@@ -189,6 +189,8 @@ def figure(rows: list[dict]):
         ax.axhline(TOLERANCE[out], color="k", lw=0.8, ls="--")
         ax.set(xscale="log", yscale="log", xlabel="wall time per run (s)", ylabel=f"error of {out}")
     axes[0, 0].legend(fontsize=7)
+    fig.suptitle("Error against a converged reference per knob (error bars: scatter over the seeds; dashed: "
+                 "the tolerance; an error within the scatter is not resolved, recommended.json)", fontsize=9)
     fig.tight_layout()
     return fig
 

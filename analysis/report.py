@@ -50,6 +50,11 @@ def figure_provenance(png: Path) -> tuple[str, dict]:
     return script, inputs
 
 
+def _current(paths) -> list[Path]:
+    """Paths not under an output set aside by the workflow (``<name>.stale``)."""
+    return sorted(p for p in paths if not any(part.endswith(".stale") for part in p.parts))
+
+
 def _rows(path: Path) -> list[dict]:
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
@@ -72,21 +77,22 @@ def headlines(results: Path) -> dict[str, list[str]]:
     s = results / "seed2_shapes" / "summary.md"
     if s.is_file():
         out["seed2_shapes"] = s.read_text().splitlines()[1:22]
-    for lib in sorted((results / "clumps").glob("library_*/**/fidelity.csv")):
+    for lib in _current((results / "clumps").glob("library_*/**/fidelity.csv")):
         rows = _rows(lib)
         vol = sorted(abs(float(r["volume_error"])) for r in rows if r["volume_error"] not in ("", "nan"))
         if vol:
             out["clumps"].append(f"- `{lib.parent.relative_to(results)}`: {len(rows)} clumps, median volume error "
                                  f"{100 * vol[len(vol) // 2]:.2f} %, worst {100 * vol[-1]:.2f} %")
-    for v in sorted((results / "synthesis").glob("*/validation.json")):
+    for v in _current((results / "synthesis").glob("*/validation.json")):
         d = json.loads(v.read_text())
         out["synthesis"].append(f"- {d.get('group', v.parent.name)}: {d.get('n')} grains, re-projection validation "
                                 f"**{d.get('verdict')}**")
-    for s in sorted((results / "studies").glob("*/summary.csv")):
+    for s in _current((results / "studies").glob("*/summary.csv")):
         rows = _rows(s)
         cells = ", ".join(f"{r['run']} {_num(r.get('peak_friction_deg'))}/{_num(r.get('critical_friction_deg'))}"
-                          for r in rows)
-        out["studies"].append(f"- `{s.parent.name}` (peak / critical-state friction angle, degrees): {cells}")
+                          f"{'' if r.get('critical_reached') == 'True' else '*'}" for r in rows)
+        out["studies"].append(f"- `{s.parent.name}` (peak / critical-state friction angle, degrees; * the critical "
+                              f"state was not reached: the last strain window's value): {cells}")
     rec = results / "numerics" / "recommended.json"
     if rec.is_file():
         d = json.loads(rec.read_text())
@@ -116,7 +122,7 @@ def report(results: Path = RESULTS) -> str:
         if not folder.is_dir():
             continue
         lines += [f"## {title}", ""] + heads[key] + ([""] if heads[key] else [])
-        for png in sorted(folder.rglob("*.png")):
+        for png in _current(folder.rglob("*.png")):
             script, inputs = figure_provenance(png)
             rel = png.relative_to(results)
             shown = ", ".join(f"`{k}` ({v[:12]})" for k, v in list(inputs.items())[:4])

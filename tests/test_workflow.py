@@ -119,7 +119,7 @@ def test_every_input_and_code_path_exists_or_is_made_by_an_earlier_step(full):
 
 def test_every_committed_figure_names_its_script_and_inputs():
     from analysis import report
-    pngs = sorted((REPO / "results").rglob("*.png"))
+    pngs = report._current((REPO / "results").rglob("*.png"))
     assert len(pngs) > 20
     for png in pngs:
         script, inputs = report.figure_provenance(png)
