@@ -8,7 +8,9 @@ headline outputs are read: peak and critical-state friction angles and dilation 
 (``summary.json``, when the run tracked it; its error is its own size) and the wall time
 (``history.csv``). Per knob and
 setting: ``error`` = |mean over seeds - the reference's mean|, ``error_std`` = the standard deviation
-over the seeds at that setting (sample-to-sample scatter), ``reference_std`` = the reference's own scatter, and
+over the seeds at that setting (sample-to-sample scatter; in a ``paired`` study, where every setting
+starts from the reference's sample of the same seed, error and error_std are the mean and the
+spread of the per-seed differences), ``reference_std`` = the reference's own scatter, and
 ``wall_seconds`` = the mean wall time. Writes ``error_vs_runtime.csv``, ``fig_error_vs_runtime.png``
 (error against wall time, one curve per knob, log axes), ``recommended.json`` (per knob the
 cheapest setting whose error is within :data:`TOLERANCE`, or within the seeds' scatter where that
@@ -52,7 +54,7 @@ def outputs(folder: Path) -> dict:
             "dilation_deg": s["dilation_deg"], "a_c_at_peak": peak["a_c"],
             "sff_residual_at_peak": peak["sff_exact"] - peak["stress_ratio_contacts"],
             "energy_balance_error": s.get("energy_balance_error", np.nan),
-            "wall_seconds": float(run["history"]["wall_seconds"][-1]), "status": "done"}
+            "wall_seconds": float(run["history"]["wall_seconds"][-1]), "status": "done", "sample": s.get("sample_cache")}
 
 
 def table(root: Path) -> list[dict]:
@@ -67,27 +69,49 @@ def table(root: Path) -> list[dict]:
     for knob in dict.fromkeys(c["knob"] for c in cases):
         mine = [c for c in cases if c["knob"] == knob]
         ref_knob = mine[0].get("reference_knob") or knob  # damping's reference is the loading-rate knob's
-        ref = [got[c["description"]] for c in cases if c["knob"] == ref_knob and c["reference"] == "True" and got[c["description"]]]
+        paired = mine[0].get("paired") == "True"
+        ref_cases = [c for c in cases if c["knob"] == ref_knob and c["reference"] == "True" and got[c["description"]]]
+        ref = [got[c["description"]] for c in ref_cases]
+        ref_by_seed = {c["seed"]: got[c["description"]] for c in ref_cases}
         for setting in dict.fromkeys(c["setting"] for c in mine):
-            here = [got[c["description"]] for c in mine if c["setting"] == setting and got[c["description"]]]
+            here_cases = [c for c in mine if c["setting"] == setting and got[c["description"]]]
+            here = [got[c["description"]] for c in here_cases]
+            if paired:
+                _same_samples(here_cases, got, ref_by_seed)
             for out in OUTPUTS:
                 ref_v = np.array([r[out] for r in ref], float)
                 v = np.array([r[out] for r in here], float)
                 ok = np.isfinite(v)
-                r0 = np.nanmean(ref_v) if np.isfinite(ref_v).any() else np.nan
-                err = abs(np.mean(v[ok]) - r0) if ok.any() else np.nan
+                if paired and out != "energy_balance_error":  # per-seed differences: the sample's scatter cancels
+                    d = np.array([got[c["description"]][out] - ref_by_seed[c["seed"]][out] if c["seed"] in ref_by_seed
+                                  else np.nan for c in here_cases], float)
+                    ok = np.isfinite(d)
+                    err = abs(float(np.mean(d[ok]))) if ok.any() else np.nan
+                    spread = float(np.std(d[ok])) if ok.any() else np.nan
+                else:
+                    r0 = np.nanmean(ref_v) if np.isfinite(ref_v).any() else np.nan
+                    err = abs(np.mean(v[ok]) - r0) if ok.any() else np.nan
+                    spread = float(np.std(v[ok])) if ok.any() else np.nan
                 if out == "energy_balance_error":  # a closure error already: its own size is the error
                     err = float(np.mean(v[ok])) if ok.any() else np.nan
                 rows.append({"knob": knob, "setting": setting, "reference": any(c["reference"] == "True" and c["setting"] == setting for c in mine),
-                             "reference_knob": ref_knob,
+                             "reference_knob": ref_knob, "paired": paired,
                              "base": any(c.get("base") == "True" and c["setting"] == setting for c in mine),
-                             "output": out, "value": float(np.mean(v[ok])) if ok.any() else np.nan,
-                             "error": float(err),
-                             "error_std": float(np.std(v[ok])) if ok.any() else np.nan,
+                             "output": out, "value": float(np.mean(v[np.isfinite(v)])) if np.isfinite(v).any() else np.nan,
+                             "error": float(err), "error_std": spread,
                              "reference_std": float(np.nanstd(ref_v)) if len(ref_v) else np.nan,
                              "wall_seconds": float(np.nanmean([r["wall_seconds"] for r in here])) if here else np.nan,
-                             "n_seeds": int(ok.sum()), "failed": len(here) - int(ok.sum())})
+                             "n_seeds": int(ok.sum()), "failed": len(here) - int(np.isfinite(v).sum())})
     return rows
+
+
+def _same_samples(cases: list[dict], got: dict, ref_by_seed: dict) -> None:
+    """Paired cases must start from their seed's reference sample: raise naming those that do not."""
+    bad = [c["description"] for c in cases if c["seed"] in ref_by_seed
+           and got[c["description"]].get("sample") != ref_by_seed[c["seed"]].get("sample")]
+    if bad:
+        raise ValueError(f"paired cases {bad} did not start from their seed's reference sample (summary.json "
+                         "sample_cache): the knob must act on the shearing only (prep_safety, prep_damping)")
 
 
 def size_scale(knob: str, setting, reference) -> float:
@@ -105,8 +129,8 @@ def pooled_scatter(rows: list[dict]) -> dict[tuple[str, str], tuple[float, int]]
     out = {}
     for knob, output in dict.fromkeys((r["knob"], r["output"]) for r in rows):
         ref = next((r["setting"] for r in rows if r["knob"] == knob and r["reference"]), None)  # sample_size only
-        mine = [r for r in rows if r["knob"] == knob and r["output"] == output
-                and r["n_seeds"] > 1 and math.isfinite(r["error_std"])]
+        mine = [r for r in rows if r["knob"] == knob and r["output"] == output and r["n_seeds"] > 1
+                and math.isfinite(r["error_std"]) and not (r.get("paired") and r["reference"])]
         dof = sum(r["n_seeds"] - 1 for r in mine)
         ss = sum(r["n_seeds"] * (r["error_std"] / size_scale(knob, r["setting"], ref)) ** 2 for r in mine)
         out[knob, output] = (math.sqrt(ss / dof) if dof else math.nan, dof)
@@ -121,10 +145,21 @@ def noise(sigma: float, dof: int, n: int, n_ref: int, scale: float = 1.0) -> flo
     return float(t.ppf(0.975, max(dof, 1))) * sigma * math.sqrt(scale ** 2 / max(n, 1) + 1 / max(n_ref, 1))
 
 
-def seeds_needed(sigma: float, tolerance: float) -> int:
+def paired_noise(row: dict) -> float:
+    """Half-width of the 95 % t-interval of a paired study's mean per-seed difference, from the
+    setting's own differences (``error_std``, ddof 0, over ``n_seeds``)."""
+    from scipy.stats import t
+    n = row["n_seeds"]
+    if n < 2:
+        return math.inf
+    return float(t.ppf(0.975, n - 1)) * row["error_std"] * math.sqrt(n / (n - 1)) / math.sqrt(n)
+
+
+def seeds_needed(sigma: float, tolerance: float, paired: bool = False) -> int:
     """Seeds per setting (and for the reference) for two standard errors of the difference,
-    2 sigma sqrt(2 / n), to fall to ``tolerance``."""
-    return max(2, math.ceil(8 * sigma ** 2 / tolerance ** 2)) if math.isfinite(sigma) else 0
+    2 sigma sqrt(2 / n) (or 2 sigma / sqrt(n) for per-seed differences of spread sigma), to fall
+    to ``tolerance``."""
+    return max(2, math.ceil((1 if paired else 2) * 4 * sigma ** 2 / tolerance ** 2)) if math.isfinite(sigma) else 0
 
 
 def recommended(rows: list[dict]) -> dict:
@@ -152,8 +187,9 @@ def recommended(rows: list[dict]) -> dict:
             mine = [r for r in rows if r["knob"] == knob and r["setting"] == setting]
             ok = [r for r in mine if math.isfinite(r["error"])]
             bound = {r["output"]: TOLERANCE[r["output"]] if r["output"] == "energy_balance_error" else
-                     max(TOLERANCE[r["output"]], noise(*sigma[knob, r["output"]], r["n_seeds"], n_ref,
-                                                       size_scale(knob, setting, ref["setting"]))) for r in ok}
+                     max(TOLERANCE[r["output"]], paired_noise(r) if r.get("paired") else
+                         noise(*sigma[knob, r["output"]], r["n_seeds"], n_ref, size_scale(knob, setting, ref["setting"])))
+                     for r in ok}
             if ok and all(r["error"] <= bound[r["output"]] for r in ok) and all(r["failed"] == 0 and r["n_seeds"] for r in mine):
                 options.append((mine[0]["wall_seconds"], setting, {r["output"]: r["error"] for r in ok}, bound,
                                 all(r["error"] <= TOLERANCE[r["output"]] for r in ok), bool(mine[0].get("base"))))
@@ -166,7 +202,8 @@ def recommended(rows: list[dict]) -> dict:
             chosen = min(dearer, key=lambda o: o[0]) if dearer else chosen
         scatter = {o: sigma.get((knob, o), (math.nan, 0))[0] for o in mechanical}
         common = {"base_setting": base["setting"] if base else None, "tolerance": TOLERANCE, "scatter": scatter,
-                  "seeds_needed": {o: seeds_needed(scatter[o], TOLERANCE[o]) for o in mechanical}}
+                  "seeds_needed": {o: seeds_needed(scatter[o], TOLERANCE[o], bool(ref and ref.get("paired")))
+                                   for o in mechanical}}
         if chosen:
             t, setting, errs, bound, _, _ = chosen
             out[knob] = {"setting": setting, "wall_seconds": t, "errors": errs, "bound": bound,
@@ -200,7 +237,7 @@ def read_rows(path: Path) -> list[dict]:
     def typed(k, v):
         if k in ("knob", "setting", "output", "reference_knob"):
             return v
-        if k in ("reference", "base"):
+        if k in ("reference", "base", "paired"):
             return v == "True"
         return int(v) if k in ("n_seeds", "failed") else float(v)
     with open(path, newline="") as f:

@@ -106,6 +106,9 @@ def steps(full: bool) -> list[Step]:
             Step("convergence", [["scripts/convergence-study"]], [LIB2D, OUTLINES],
                  SCENE_CODE + ANALYSIS_CODE + ["yade_cases/convergence.py"], ["results/numerics/error_vs_runtime.csv"],
                  3600, clean=False),
+            Step("convergence_paired", [["scripts/convergence-study", "--paired"]], [LIB2D],
+                 SCENE_CODE + ANALYSIS_CODE + ["yade_cases/convergence.py"], ["results/numerics/paired/error_vs_runtime.csv"],
+                 1500, clean=False),
             Step("stability", [["scripts/stability-check"]], [LIB2D], SCENE_CODE + ANALYSIS_CODE + ["yade_cases/stability.py"],
                  ["results/numerics/stability.csv"], 1800, clean=False),
         ]

@@ -71,3 +71,19 @@ def test_damping_is_measured_against_the_loading_rate_reference():
             x["error"] = abs(x["value"] - 38.0)
     rec = numerics.recommended(r)["damping"]
     assert rec["setting"] == "0.2" and rec["errors"]["peak_friction_deg"] == pytest.approx(0.2)
+
+
+def test_a_paired_study_bounds_each_setting_by_its_own_per_seed_differences():
+    # four seeds, differences with spread 0.1 (ddof 0): the interval is t(3) 0.1 sqrt(4/3) / 2
+    r = rows("time_step", {"0.05": (40.0, 0.0, 400), "0.3": (40.1, 0.1, 100), "0.8": (40.3, 0.1, 30)}, "0.3", "0.05",
+             seeds=4)
+    for x in r:
+        x["paired"] = True
+    row = next(x for x in r if x["setting"] == "0.8" and x["output"] == "peak_friction_deg")
+    assert numerics.paired_noise(row) == pytest.approx(t.ppf(0.975, 3) * 0.1 * math.sqrt(4 / 3) / 2)
+    # 0.8 is 0.3 off on every output: beyond a_c's bound (0.01, or the interval 0.18); the base
+    # (0.1 off) is within that interval: kept, flagged as limited by the scatter
+    rec = numerics.recommended(r)["time_step"]
+    assert rec["setting"] == "0.3" and rec["limited_by_scatter"]
+    assert rec["bound"]["a_c_at_peak"] == pytest.approx(t.ppf(0.975, 3) * 0.1 * math.sqrt(4 / 3) / 2)
+    assert numerics.seeds_needed(0.1, 0.05, paired=True) == 16 and numerics.seeds_needed(0.1, 0.05) == 32

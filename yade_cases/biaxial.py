@@ -41,7 +41,12 @@ from yade_cases import sample, scene, strength
 P = scene.parameters(n=400, dim=2, templates="spheres", d50=1e-3, spread=0.2, sigma3=100e3, mu=0.5, state="dense",
                      young=1e8, density=2650.0, inertial=1e-3, strain=0.3, damping=0.2,
                      safety=scene.SAFETY, servo_gain=0.5, servo_integral=0.01, prep_max_iterations=2_000_000, snapshots=10, history_every=200, seed=1, crosscheck=0,
-                     wall_stiffness=1.0, max_steps=50_000_000)
+                     wall_stiffness=1.0, max_steps=50_000_000, prep_safety=0.0, prep_damping=-1.0)
+# prep_safety (when > 0) and prep_damping (when >= 0): the preparation's own time-step safety and damping,
+# so that runs differing only in the shearing's share one prepared sample (the convergence study's
+# paired mode); by default the preparation uses the shearing's.
+PREP_SAFETY = P["prep_safety"] if P["prep_safety"] > 0 else P["safety"]
+PREP_DAMPING = P["prep_damping"] if P["prep_damping"] >= 0 else P["damping"]
 out = scene.run_dir(P) if len(sys.argv) < 2 else Path(sys.argv[1])
 DIM, D50 = int(P["dim"]), P["d50"]
 THICK = D50  # 2D: disc thickness (stress = force / (length x THICK))
@@ -105,9 +110,9 @@ def build():
         W["lo"][ax] = O.bodies.append(utils.wall(0.0, axis=ax, sense=1, material=wall_mat))
         W["hi"][ax] = O.bodies.append(utils.wall(float(hi[ax]), axis=ax, sense=-1, material=wall_mat))
     scene.undamped([*W["lo"].values(), *W["hi"].values()])
-    O.dt = scene.time_step(P["safety"])
+    O.dt = scene.time_step(PREP_SAFETY)
     scene.check_inputs(run, YOUNG, P["sigma3"], steps_needed(), P["max_steps"])
-    sample.compact(run, scene.engines(damping=P["damping"], walls=True, after=[PyRunner(command="compact()", iterPeriod=1)]))
+    sample.compact(run, scene.engines(damping=PREP_DAMPING, walls=True, after=[PyRunner(command="compact()", iterPeriod=1)]))
     return {"mat": mat, "ids": ids, "walls": W, "dt": O.dt, "solid_volume": sample.solid_volume(templates, particles, DIM, THICK),
             "templates": [t["name"] for t in templates], "template_paths": [t["path"] for t in templates if t["path"]],
             "worst_centroid_offset_over_d": worst, "prep_iterations": O.iter}
@@ -137,10 +142,12 @@ if run.resumed:
     W = _walls(run.state["sample"])
 else:
     key = {k: P[k] for k in ("n", "dim", "d50", "spread", "sigma3", "state", "young", "density", "wall_stiffness",
-                             "damping", "safety", "servo_gain", "servo_integral", "seed", "mu")}
+                             "servo_gain", "servo_integral", "seed", "mu")} | {"damping": PREP_DAMPING, "safety": PREP_SAFETY}
     key["templates"] = [t["hash"] for t in sample.load_templates(P["templates"], DIM)]
     meta = sample.cached("biaxial", key, build)
     W = _walls(meta)
+    if PREP_SAFETY != P["safety"]:
+        O.dt = scene.time_step(P["safety"])  # the shearing's own step
     scene.set_friction(meta["mat"], P["mu"])
     run.state.update(sample=meta, ref={str(a): extent(a) for a in range(3)}, it0=O.iter, eps1_next=0.0,
                      porosity0=1 - meta["solid_volume"] / volume(), servo={})

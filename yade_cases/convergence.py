@@ -59,6 +59,29 @@ def base_setting(knob: str, quick: bool):
     return {**BASE, **(QUICK_BASE if quick else {})}[param]
 
 
+#: Paired mode (``--paired``): the knobs that act on the shearing only, each setting started from
+#: the same prepared sample per seed (``prep_safety``, ``prep_damping`` held at the base case's), so
+#: that a setting's error is a per-seed difference and sample-to-sample scatter cancels; four seeds,
+#: and time steps beyond the full mode's range (YADE's GlobalStiffnessTimeStepper at 0.8 is about
+#: 1.3 on this scale: results/numerics/cost.json).
+PAIRED = {"time_step": [0.05, 0.15, 0.3, 0.5, 0.8, 1.2], "loading_rate": [2e-4, 5e-4, 1e-3, 2e-3]}
+PAIRED_SEEDS = (1, 2, 3, 4)
+
+
+def paired_cases() -> list[dict]:
+    """The paired mode's (knob, setting, seed) lines."""
+    rows = []
+    for knob, settings in PAIRED.items():
+        param, _, ref = KNOBS[knob]
+        for value in settings:
+            for seed in PAIRED_SEEDS:
+                line = {**BASE, "seed": seed, param: value, "prep_safety": BASE["safety"], "prep_damping": BASE["damping"]}
+                rows.append({"description": f"{knob}__{value}__s{seed}", "knob": knob, "setting": value,
+                             "reference": value == ref, "reference_knob": knob, "base": value == base_setting(knob, False),
+                             "paired": True, "build": "yade-double", "line": line})
+    return rows
+
+
 def libraries(root: Path, counts) -> dict[int, str]:
     """Disc clumps of the 49 bundled grains with N discs each (made once per N)."""
     out = {}
@@ -90,7 +113,7 @@ def cases(quick: bool, root: Path) -> list[dict]:
                     line[param] = value
                 rows.append({"description": f"{knob}__{value}__s{seed}", "knob": knob, "setting": value,
                              "reference": value == ref,
-                             "reference_knob": REFERENCE_KNOB.get(knob, knob), "base": value == base_setting(knob, quick), "build": value if param == "build" else "yade-double",
+                             "reference_knob": REFERENCE_KNOB.get(knob, knob), "paired": False, "base": value == base_setting(knob, quick), "build": value if param == "build" else "yade-double",
                              "line": line})
     return rows
 
@@ -107,15 +130,20 @@ def write_table(path: Path, rows: list[dict]) -> dict[str, int]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="scripts/convergence-study", description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer settings on a smaller case (minutes, not an hour)")
-    ap.add_argument("--out", default=None, help="results folder (default results/numerics[/quick])")
+    ap.add_argument("--paired", action="store_true", help="time step and loading rate from one prepared sample per "
+                                                          "seed, four seeds (-> results/numerics/paired)")
+    ap.add_argument("--out", default=None, help="results folder (default results/numerics[/quick or /paired])")
     a = ap.parse_args(argv)
+    if a.quick and a.paired:
+        ap.error("--quick and --paired are separate studies: give one")
     runs_root = Path(os.environ.get("RUNS_ROOT", "runs"))
-    name = "convergence_quick" if a.quick else "convergence"
+    mode = "quick" if a.quick else "paired" if a.paired else ""
+    name = f"convergence_{mode}" if mode else "convergence"
     root = (runs_root / name).resolve()
-    rows = cases(a.quick, root)
+    rows = paired_cases() if a.paired else cases(a.quick, root)
     table = root / "cases.table"
     line_of = write_table(table, rows)
-    records.write_csv(root / "cases.csv", [{k: r[k] for k in ("description", "knob", "setting", "reference", "reference_knob", "base", "build")}
+    records.write_csv(root / "cases.csv", [{k: r[k] for k in ("description", "knob", "setting", "reference", "reference_knob", "base", "paired", "build")}
                                            | {"seed": r["line"]["seed"]} for r in rows])
     double = [str(line_of[r["description"]]) for r in rows if r["build"] == "yade-double"]
     env = {**os.environ, "RUNS_ROOT": str(root)}
@@ -127,7 +155,7 @@ def main(argv=None) -> int:
             launcher.run(launcher.REPO / "yade_cases" / "biaxial.py", threads=1, build=r["build"], cwd=launcher.REPO,
                          env={"RUNS_ROOT": str(root), "YADE_BATCH": f"{table}:{line_of[r['description']]}"})
     from analysis import numerics  # derived from the run folders only
-    out = Path(a.out) if a.out else launcher.REPO / "results" / "numerics" / ("quick" if a.quick else "")
+    out = Path(a.out) if a.out else launcher.REPO / "results" / "numerics" / mode
     return numerics.main([str(root), "--out", str(out)])
 
 
