@@ -54,7 +54,13 @@ def outputs(folder: Path) -> dict:
             "dilation_deg": s["dilation_deg"], "a_c_at_peak": peak["a_c"],
             "sff_residual_at_peak": peak["sff_exact"] - peak["stress_ratio_contacts"],
             "energy_balance_error": s.get("energy_balance_error", np.nan),
-            "wall_seconds": float(run["history"]["wall_seconds"][-1]), "status": "done", "sample": s.get("sample_cache")}
+            "wall_seconds": float(run["history"]["wall_seconds"][-1]), "status": "done", "sample": _sample_file(folder)}
+
+
+def _sample_file(folder: Path) -> str | None:
+    """The cached prepared sample a run started from (its checkpoint's record), for the paired check."""
+    cp = folder / "checkpoint.json"
+    return json.loads(cp.read_text()).get("state", {}).get("sample", {}).get("sample_file") if cp.is_file() else None
 
 
 def table(root: Path) -> list[dict]:
@@ -110,8 +116,8 @@ def _same_samples(cases: list[dict], got: dict, ref_by_seed: dict) -> None:
     bad = [c["description"] for c in cases if c["seed"] in ref_by_seed
            and got[c["description"]].get("sample") != ref_by_seed[c["seed"]].get("sample")]
     if bad:
-        raise ValueError(f"paired cases {bad} did not start from their seed's reference sample (summary.json "
-                         "sample_cache): the knob must act on the shearing only (prep_safety, prep_damping)")
+        raise ValueError(f"paired cases {bad} did not start from their seed's reference sample (checkpoint.json "
+                         "sample_file): the knob must act on the shearing only (prep_safety, prep_damping)")
 
 
 def size_scale(knob: str, setting, reference) -> float:

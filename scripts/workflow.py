@@ -62,13 +62,14 @@ class Step:
     env: dict = field(default_factory=dict)
 
 
-def study(name: str, table: str, scene: str, figures: list[str], inputs: list[str], estimate: float) -> list[Step]:
-    """A study's runs (one yade-batch table) and its analysis (summary, snapshots, figures)."""
+def study(table: str, scene: str, figures: list[str], inputs: list[str], estimate: float) -> list[Step]:
+    """A study's runs (one yade-batch table: steps ``<table>_runs``) and its analysis (summary,
+    snapshots, figures: ``<table>_analysis``)."""
     runs, out = f"{{runs}}/{table}", f"results/studies/{table}"
     tab = f"yade_cases/tables/{table}.table"
-    return [Step(f"{name}_runs", [["scripts/batch", tab, f"yade_cases/{scene}"]], [tab, *inputs], SCENE_CODE,
+    return [Step(f"{table}_runs", [["scripts/batch", tab, f"yade_cases/{scene}"]], [tab, *inputs], SCENE_CODE,
                  [runs], estimate, watch=(runs, tab)),
-            Step(f"{name}_analysis", [["scripts/summarise-runs", runs, "--out", out],
+            Step(f"{table}_analysis", [["scripts/summarise-runs", runs, "--out", out],
                                       ["scripts/figures", runs, "--out", out, *figures]],
                  [runs], ANALYSIS_CODE, [out], 15, clean=False)]
 
@@ -93,15 +94,15 @@ def steps(full: bool) -> list[Step]:
         Step("clumps_3d", [["scripts/make-clumps", *g, "--n-spheres", "12", "--out", f"results/clumps/library_3d/{p}",
                             "--seed", "1"] for p, g in (("sea", sea), ("river", river))],
              [*sea, *river], SHAPE_CODE, ["results/clumps/library_3d/sea", "results/clumps/library_3d/river"], 45),
-        *study("seed2_quick", "seed2_quick", "biaxial.py", biax_figs, [LIB2D], 140),
-        *study("seed1_quick", "seed1_quick", "direct_shear.py", shear_figs, [SEA], 80),
+        *study("seed2_quick", "biaxial.py", biax_figs, [LIB2D], 140),
+        *study("seed1_quick", "direct_shear.py", shear_figs, [SEA], 80),
     ]
     if full:
         out += [
-            *study("seed2_reduced", "seed2_reduced", "biaxial.py", biax_figs, [LIB2D], 420),
-            *study("seed1_reduced", "seed1_reduced", "direct_shear.py", shear_figs, [SEA], 1200),
-            *study("seed2_biaxial", "seed2_biaxial", "biaxial.py", biax_figs, [LIB2D], 8.3 * 3600),  # results/numerics/cost.json
-            *study("seed1_direct_shear", "seed1_direct_shear", "direct_shear.py", shear_figs,
+            *study("seed2_reduced", "biaxial.py", biax_figs, [LIB2D], 420),
+            *study("seed1_reduced", "direct_shear.py", shear_figs, [SEA], 1200),
+            *study("seed2_biaxial", "biaxial.py", biax_figs, [LIB2D], 8.3 * 3600),  # results/numerics/cost.json
+            *study("seed1_direct_shear", "direct_shear.py", shear_figs,
                    [SEA, "results/clumps/library_3d/river/*.npz"], 250 * 3600),  # README: a cluster job
             Step("convergence", [["scripts/convergence-study"]], [LIB2D, OUTLINES],
                  SCENE_CODE + ANALYSIS_CODE + ["yade_cases/convergence.py"], ["results/numerics/error_vs_runtime.csv"],
