@@ -93,10 +93,12 @@ def headlines(results: Path) -> dict[str, list[str]]:
                           f"{'' if r.get('critical_reached') == 'True' else '*'}" for r in rows)
         out["studies"].append(f"- `{s.parent.name}` (peak / critical-state friction angle, degrees; * the critical "
                               f"state was not reached: the last strain window's value): {cells}")
-    rec = results / "numerics" / "recommended.json"
-    if rec.is_file():
-        d = json.loads(rec.read_text())
-        out["numerics"].append("- recommended settings: " + ", ".join(f"{k} {v.get('setting')}" for k, v in d.items()))
+    for rec, what in ((results / "numerics" / "recommended.json", "recommended settings (two seeds)"),
+                      (results / "numerics" / "paired" / "recommended.json", "paired study (four seeds, one sample each)")):
+        if rec.is_file():
+            d = json.loads(rec.read_text())
+            out["numerics"].append(f"- {what}: " + ", ".join(
+                f"{k} {v.get('setting')}{' (limited by scatter)' if v.get('limited_by_scatter') else ''}" for k, v in d.items()))
     st = results / "numerics" / "stability.csv"
     if st.is_file():
         rows = _rows(st)
