@@ -257,8 +257,6 @@ def main(argv=None) -> int:
         if cached and step.name not in a.force:
             print(f"{tag}: cached", file=sys.stderr, flush=True)
             continue
-        print(f"{tag}: running (about {stamps.get(step.name).get('seconds', step.estimate):.0f} s; "
-              f"ETA of the rest {remaining:.0f} s)", file=sys.stderr, flush=True)
         if step.name in a.adopt:
             if not all((REPO / o).exists() for o in outs):
                 print(f"[reproduce] --adopt {step.name}: its outputs {[str(o) for o in outs]} are not all there",
@@ -267,6 +265,8 @@ def main(argv=None) -> int:
             stamps.put(step.name, key=kk, state="done", seconds=old.get("seconds", step.estimate), adopted=True)
             print(f"{tag}: adopted as it is", file=sys.stderr, flush=True)
             continue
+        print(f"{tag}: running (about {stamps.get(step.name).get('seconds', step.estimate):.0f} s; "
+              f"ETA of the rest {remaining:.0f} s)", file=sys.stderr, flush=True)
         if step.clean and (old.get("key") != kk or step.name in a.force):  # no stale runs or files
             for o in outs:
                 set_aside(REPO / o)
