@@ -182,3 +182,19 @@ def test_benchmark_mode_times_the_scene_with_and_without_our_python_engines(tmp_
     assert b["dt"] > 0 and b["dt_pwave_half"] > 0 and b["dt_gst_08"] > 0 and b["dt_gst_08"] != b["dt"]
     assert 0 < b["steps_needed"] and b["setup_seconds"] > 0
     assert not (run / "summary.json").exists()  # a benchmark writes no result
+
+
+def test_a_shearing_only_setting_starts_from_the_same_prepared_sample(tmp_path, samples, discs):
+    """The convergence study's paired mode: prep_safety / prep_damping hold the preparation, so a
+    run with another time step and damping loads the same cached sample as the default run
+    (prepared at safety 0.3, damping 0.2) and shears with its own step."""
+    table = tmp_path / "paired.table"
+    table.write_text("description templates dim n strain snapshots history_every safety damping prep_safety prep_damping\n"
+                     "tiny 'spheres' 2 150 0.02 4 100 0.6 0.1 0.3 0.2\n")
+    res, run = biaxial(tmp_path, samples, "tiny", table=table, line=2)
+    assert res.returncode == 0, res.stdout[-3000:]
+    mine = json.loads((run / "checkpoint.json").read_text())["state"]["sample"]
+    default = json.loads((discs / "checkpoint.json").read_text())["state"]["sample"]
+    assert mine["cache"] == "hit" and mine["sample_file"] == default["sample_file"]
+    s, d = (json.loads((r / "summary.json").read_text()) for r in (run, discs))
+    assert s["safety"] == 0.6 and s["dt"] == pytest.approx(2 * d["dt"], rel=1e-12)  # the step scales with the safety
