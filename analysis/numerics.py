@@ -238,6 +238,29 @@ def figure(rows: list[dict]):
     return fig
 
 
+def cost_figure(cost: dict):
+    """Bars of the full seed-2 study's wall time on 2 cores per time-step rule
+    (``results/numerics/cost.json`` of ``scripts/cost-study``): at the study's loading rate and at
+    equal accuracy (every rule at the paired study's rate)."""
+    from .figures import plt
+    base = {("ours (safety 0.3)" if k == "ours" else k): v for k, v in cost["wall_hours_on_2_cores"].items()}
+    eq = cost.get("equal_accuracy", {})
+    fig, ax = plt.subplots(figsize=(8, 4))
+    labels = list(base) + [k for k in eq.get("wall_hours_on_2_cores", {}) if k not in base]
+    x = np.arange(len(labels))
+    ax.bar(x - 0.2, [base.get(k, np.nan) for k in labels], 0.4, label="I = 1e-3 (the study tables)")
+    if eq:
+        ax.bar(x + 0.2, [eq["wall_hours_on_2_cores"].get(k, np.nan) for k in labels], 0.4,
+               label=f"I = {eq['inertial']:g} (peak within 0.5 degrees)")
+    ax.axhline(12, color="k", ls="--", lw=0.8)
+    ax.set(xticks=x, ylabel="full seed-2 study, hours on 2 cores",
+           title="Price of the 40-run seed-2 study by time-step rule (dashed: 12 h)")
+    ax.set_xticklabels(labels, rotation=15, fontsize=8)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
 def read_rows(path: Path) -> list[dict]:
     """Rows of an ``error_vs_runtime.csv`` with their numbers and flags typed again."""
     def typed(k, v):
@@ -255,8 +278,13 @@ def main(argv=None) -> int:
     ap.add_argument("root", nargs="?", help="RUNS/convergence (holds cases.csv and cases/)")
     ap.add_argument("--rows", help="instead of run folders: an error_vs_runtime.csv (remakes recommended.json "
                                    "and the figure without the runs)")
+    ap.add_argument("--cost", help="instead: draw fig_cost.png from a cost.json (scripts/cost-study) into --out")
     ap.add_argument("--out", required=True)
     a = ap.parse_args(argv)
+    if a.cost:
+        records.write_figure(Path(a.out) / "fig_cost.png", cost_figure(json.loads(Path(a.cost).read_text())),
+                             f"analysis/numerics.py --cost {a.cost}")
+        return 0
     if bool(a.root) == bool(a.rows):
         ap.error("give either the runs' folder ROOT or --rows CSV")
     out = Path(a.out)

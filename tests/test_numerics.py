@@ -87,3 +87,14 @@ def test_a_paired_study_bounds_each_setting_by_its_own_per_seed_differences():
     assert rec["setting"] == "0.3" and rec["limited_by_scatter"]
     assert rec["bound"]["a_c_at_peak"] == pytest.approx(t.ppf(0.975, 3) * 0.1 * math.sqrt(4 / 3) / 2)
     assert numerics.seeds_needed(0.1, 0.05, paired=True) == 16 and numerics.seeds_needed(0.1, 0.05) == 32
+
+
+def test_the_price_at_equal_accuracy_scales_the_shearing_only():
+    from yade_cases import cost
+    # 2 lines, 100 s of set-up each; ours shears 1000 s in all, the other rule 500 s
+    summary = {"full_size_setup_seconds": 100.0, "lines": 2,
+               "per_line": {"ours": {"core_seconds": 1200.0}, "other": {"core_seconds": 700.0}}}
+    got = cost.equal_accuracy(summary, inertial=2e-4)["wall_hours_on_2_cores"]
+    assert got["ours (safety 0.3)"] == pytest.approx((200 + 1000 * 5) / 2 / 3600)
+    assert got["ours (safety 0.8)"] == pytest.approx((200 + 1000 * 5 * 0.3 / 0.8) / 2 / 3600)
+    assert got["other"] == pytest.approx((200 + 500 * 5) / 2 / 3600)

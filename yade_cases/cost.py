@@ -24,8 +24,10 @@ keeps fixed), at the shape's throughput scaled to 2000 particles (per particle-s
 checked on the full-size line), plus the full-size set-up time, over two cores (two one-thread
 yade-batch jobs at once; a second thread per job gains nothing: results/benchmarks/scenes.txt).
 Writes ``results/numerics/cost.csv`` (one row per rule and measured line), ``cost.json``
-(totals, ratios, the equivalent safety factors and what the convergence study says at them) and
-``cost_provenance.json``.
+(totals, ratios, the equivalent safety factors and what the convergence study says at them, and
+the price at equal accuracy: every rule at the paired study's loading rate, :func:`equal_accuracy`)
+and ``cost_provenance.json``; ``python -m analysis.numerics --cost results/numerics/cost.json``
+draws ``fig_cost.png`` from it.
 """
 from __future__ import annotations
 
@@ -106,6 +108,21 @@ def accuracy(safety: dict[str, float]) -> dict:
     return out
 
 
+def equal_accuracy(summary: dict, inertial: float, base_inertial: float = 1e-3, safeties=(0.3, 0.8)) -> dict:
+    """The study's price when every rule loads at ``inertial`` (the paired convergence study's
+    recommendation for the peak angle within its tolerance): the shearing's steps scale with
+    base_inertial / inertial, the set-up stays; ours also at larger safety factors (steps scale
+    with 0.3 / safety; the paired study sees the peak within 0.31 degrees up to 1.2)."""
+    setup = summary["full_size_setup_seconds"] * summary["lines"]
+    out = {}
+    for rule, per in summary["per_line"].items():
+        shear = per["core_seconds"] - setup
+        for sf in (safeties if rule == "ours" else (None,)):
+            f = base_inertial / inertial * (0.3 / sf if sf else 1.0)
+            out[f"{rule} (safety {sf})" if sf else rule] = (setup + shear * f) / CORES / 3600
+    return {"inertial": inertial, "wall_hours_on_2_cores": out}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="scripts/cost-study", description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=1000, help="benchmark steps per engine set (default 1000)")
@@ -141,9 +158,14 @@ def main(argv=None) -> int:
         "accuracy": accuracy({k: sorted(r["equivalent_safety"] for r in rows if r["rule"] == k)[len(bench) // 2] for k in RULES}),
         "per_line": per_rule,
     }
+    paired = launcher.REPO / "results" / "numerics" / "paired" / "recommended.json"
+    if paired.is_file():
+        summary["equal_accuracy"] = equal_accuracy(summary, float(json.loads(paired.read_text())["loading_rate"]["setting"]))
     records.write_csv(out / "cost.csv", rows)
     records.write_json(out / "cost.json", summary)
     records.write_json(out / "cost_provenance.json", records.provenance([REDUCED, FULL], {"steps": a.steps, "rules": RULES}))
+    from analysis import numerics  # the figure, from cost.json alone
+    numerics.main(["--cost", str(out / "cost.json"), "--out", str(out)])
     for k, v in summary["wall_hours_on_2_cores"].items():
         print(f"[cost] {k:16s} full seed-2 study: {v:6.1f} h on 2 cores, "
               f"{summary['cost_ratio_example_over_ours'][k]:.2f} x ours; equivalent safety {summary['equivalent_safety_median'][k]:.2f}")
