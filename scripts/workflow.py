@@ -33,6 +33,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO))  # run as a file (scripts/reproduce sets PYTHONPATH too)
+
+from yade_cases import launcher  # noqa: E402  (the table reader; never imports YADE)
 OUTLINES = "shapes/data/stoyan_sand/sand_outlines_long.csv"
 SHAPE_CODE = ["shapes", "scripts/characterize-2d", "scripts/seed2-shapes", "scripts/make-clumps", "scripts/synthesize-3d"]
 #: What a scene's results depend on (the scenes' modules and what they import from shapes/).
@@ -181,7 +184,7 @@ def _last_progress(log: Path) -> str:
 
 def _watch(folder: Path, table: Path, stop: threading.Event, t0: float, every: float = 15.0):
     """Every ``every`` s: runs done out of the table's, and the newest line of each running one."""
-    total = sum(1 for ln in table.read_text().splitlines() if ln.strip() and not ln.startswith("#")) - 1
+    total = len(launcher.table_lines(table))
     while not stop.wait(every):
         dirs = sorted(d for d in folder.iterdir() if d.is_dir()) if folder.is_dir() else []
         done = [d for d in dirs if (d / "summary.json").is_file() and '"done"' in (d / "summary.json").read_text()]
@@ -212,17 +215,15 @@ def run_step(step: Step, runs: Path, root: Path | None = None) -> None:
     env = {**os.environ, "RUNS_ROOT": str(runs), **step.env}
     procs = [(c, subprocess.Popen([w.replace("{runs}", str(runs)) for w in c], cwd=root, env=env)) for c in step.commands]
     stop, t0 = threading.Event(), time.monotonic()
-    watcher = None
     if step.watch:
         folder, table = step.watch
-        watcher = threading.Thread(target=_watch, args=(Path(folder.replace("{runs}", str(runs))), root / table, stop, t0),
-                                   daemon=True)
-        watcher.start()
+        threading.Thread(target=_watch, args=(Path(folder.replace("{runs}", str(runs))), root / table, stop, t0),
+                         daemon=True).start()
     try:
-        failed = [(c, p.wait()) for c, p in procs]
+        codes = [(c, p.wait()) for c, p in procs]
     finally:
         stop.set()
-    bad = [(c, rc) for c, rc in failed if rc != 0]
+    bad = [(c, rc) for c, rc in codes if rc != 0]
     if bad:
         raise RuntimeError("; ".join(f"`{' '.join(c)}` exited with {rc}" for c, rc in bad))
 
@@ -278,7 +279,7 @@ def main(argv=None) -> int:
             print(f"[reproduce] step {step.name} failed: {e}. Its finished work is kept; fix the cause and run "
                   f"scripts/reproduce{' --full' if a.full else ''} again to resume.", file=sys.stderr)
             return 1
-        stamps.put(step.name, key=key(step, runs), state="done", seconds=time.monotonic() - ts)
+        stamps.put(step.name, key=kk, state="done", seconds=time.monotonic() - ts)  # the inputs it ran on
     if not a.list:
         print(f"[reproduce {time.monotonic() - t0:5.0f} s] done: see results/REPORT.md", file=sys.stderr)
     return 0

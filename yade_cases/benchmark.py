@@ -22,13 +22,11 @@ from yade_cases import launcher
 TABLES = {"biaxial.py": "benchmark.table", "direct_shear.py": "benchmark_shear.table"}
 
 
-def lines(table: Path) -> list[tuple[int, str]]:
-    rows = [(k + 1, ln.split()[0]) for k, ln in enumerate(table.read_text().splitlines()) if ln and not ln.startswith("#")]
-    return rows[1:]  # the first is the header
-
-
-def measure(scene: str, table: Path, line: int, threads: int, steps: int, runs: Path) -> dict:
-    env = {"YADE_BATCH": f"{table}:{line}", "YADE_CASES_BENCHMARK": str(steps), "RUNS_ROOT": str(runs)}
+def measure(scene: str, table: Path, line: int, threads: int, steps: int, runs: Path, samples: Path | None = None) -> dict:
+    """One benchmark-mode run of a table line: the scene's BENCHMARK JSON (samples cached under
+    ``samples`` when given, else ``$SAMPLES_ROOT``)."""
+    env = {"YADE_BATCH": f"{table}:{line}", "YADE_CASES_BENCHMARK": str(steps), "RUNS_ROOT": str(runs),
+           **({"SAMPLES_ROOT": str(samples)} if samples else {})}
     res = launcher.run(launcher.REPO / "yade_cases" / scene, threads=threads, env=env, cwd=launcher.REPO)
     found = [ln for ln in res.stdout.splitlines() if ln.startswith("BENCHMARK ")]
     if res.returncode != 0 or not found:
@@ -46,7 +44,8 @@ def main(argv=None) -> int:
               f"{'YADE only':>12s} {'overhead':>8s}   particle-steps/s, median of {a.repeats} x {a.steps} steps")
         for scene, name in TABLES.items():
             table = launcher.REPO / "yade_cases" / "tables" / name
-            for line, desc in lines(table):
+            for row in launcher.table_lines(table):
+                line, desc = row["line"], row["description"]
                 one = {}
                 for threads in (1, 2):
                     got = [measure(scene, table, line, threads, a.steps, Path(runs)) for _ in range(a.repeats)]

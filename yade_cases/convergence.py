@@ -76,10 +76,16 @@ def paired_cases() -> list[dict]:
         for value in settings:
             for seed in PAIRED_SEEDS:
                 line = {**BASE, "seed": seed, param: value, "prep_safety": BASE["safety"], "prep_damping": BASE["damping"]}
-                rows.append({"description": f"{knob}__{value}__s{seed}", "knob": knob, "setting": value,
-                             "reference": value == ref, "reference_knob": knob, "base": value == base_setting(knob, False),
-                             "paired": True, "build": "yade-double", "line": line})
+                rows.append(case(knob, value, ref, line, quick=False, paired=True))
     return rows
+
+
+def case(knob: str, value, ref, line: dict, quick: bool, paired: bool) -> dict:
+    """One (knob, setting, seed) case: its cases.csv columns and the table line it runs."""
+    build = value if KNOBS[knob][0] == "build" else "yade-double"
+    return {"description": f"{knob}__{value}__s{line['seed']}", "knob": knob, "setting": value, "reference": value == ref,
+            "reference_knob": REFERENCE_KNOB.get(knob, knob), "paired": paired,
+            "base": value == base_setting(knob, quick), "build": build, "line": line}
 
 
 def libraries(root: Path, counts) -> dict[int, str]:
@@ -111,10 +117,7 @@ def cases(quick: bool, root: Path) -> list[dict]:
                     line["templates"] = libs[value]
                 elif param != "build":
                     line[param] = value
-                rows.append({"description": f"{knob}__{value}__s{seed}", "knob": knob, "setting": value,
-                             "reference": value == ref,
-                             "reference_knob": REFERENCE_KNOB.get(knob, knob), "paired": False, "base": value == base_setting(knob, quick), "build": value if param == "build" else "yade-double",
-                             "line": line})
+                rows.append(case(knob, value, ref, line, quick, paired=False))
     return rows
 
 

@@ -40,7 +40,7 @@ import tempfile
 from pathlib import Path
 
 from shapes import records
-from yade_cases import launcher
+from yade_cases import benchmark, launcher
 
 TABLES = launcher.REPO / "yade_cases" / "tables"
 REDUCED, FULL = TABLES / "seed2_reduced.table", TABLES / "seed2_biaxial.table"
@@ -49,25 +49,6 @@ RULES = {"ours": ("dt", "with_python_particle_steps_per_s"),
          "yade_gst_0.8": ("dt_gst_08", "yade_only_particle_steps_per_s"),
          "yade_pwave_0.5": ("dt_pwave_half", "yade_only_particle_steps_per_s")}
 CORES = 2
-
-
-def table_lines(path: Path) -> list[dict]:
-    """The lines of a yade-batch table: dicts of the header's columns plus ``line`` (its number)."""
-    text = path.read_text().splitlines()
-    rows = [(k + 1, ln.split()) for k, ln in enumerate(text) if ln.strip() and not ln.startswith("#")]
-    head = rows[0][1]
-    return [dict(zip(head, vals)) | {"line": k} for k, vals in rows[1:]]
-
-
-def measure(table: Path, line: int, steps: int, runs: Path, samples: Path) -> dict:
-    """One benchmark-mode run of a table line (one thread): the scene's BENCHMARK JSON."""
-    env = {"YADE_BATCH": f"{table}:{line}", "YADE_CASES_BENCHMARK": str(steps), "RUNS_ROOT": str(runs),
-           "SAMPLES_ROOT": str(samples)}
-    res = launcher.run(launcher.REPO / "yade_cases" / "biaxial.py", threads=1, env=env, cwd=launcher.REPO)
-    found = [ln for ln in res.stdout.splitlines() if ln.startswith("BENCHMARK ")]
-    if res.returncode != 0 or not found:
-        raise RuntimeError(f"{table.name} line {line} failed:\n{res.stdout[-2000:]}\n{res.stderr[-2000:]}")
-    return json.loads(found[-1][len("BENCHMARK "):])
 
 
 def shape(description: str) -> str:
@@ -129,17 +110,17 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=str(launcher.REPO / "results" / "numerics"))
     a = ap.parse_args(argv)
     out = Path(a.out)
-    reduced = {shape(r["description"]): r for r in table_lines(REDUCED)}
-    full = table_lines(FULL)
+    reduced = {shape(r["description"]): r for r in launcher.table_lines(REDUCED)}
+    full = launcher.table_lines(FULL)
     check = next(r for r in full if r["description"] == FULL_SIZE_CHECK)
     bench, rows = {}, []
     with tempfile.TemporaryDirectory() as tmp:
         samples = Path(os.environ.get("SAMPLES_ROOT", Path(tmp) / "samples"))
         for s, r in reduced.items():
             print(f"[cost] {REDUCED.name}:{r['line']} {r['description']} ({a.steps} steps)", file=sys.stderr, flush=True)
-            bench[s] = measure(REDUCED, r["line"], a.steps, Path(tmp) / "runs", samples)
+            bench[s] = benchmark.measure("biaxial.py", REDUCED, r["line"], 1, a.steps, Path(tmp) / "runs", samples)
         print(f"[cost] {FULL.name}:{check['line']} {check['description']} (full size)", file=sys.stderr, flush=True)
-        full_check = measure(FULL, check["line"], a.steps, Path(tmp) / "runs", samples)
+        full_check = benchmark.measure("biaxial.py", FULL, check["line"], 1, a.steps, Path(tmp) / "runs", samples)
     for desc, b in [(reduced[s]["description"], bench[s]) for s in bench] + [(check["description"] + "_n2000", full_check)]:
         for rule, (dt_key, speed_key) in RULES.items():
             rows.append({"line": desc, "rule": rule, "particles": b["particles"], "spheres": b["spheres"], "dt": b[dt_key],
@@ -148,14 +129,15 @@ def main(argv=None) -> int:
     per_rule = extrapolate(bench, full_check, full, reduced)
     rb = bench[shape(check["description"])]
     per_particle = {"n400": rb["with_python_particle_steps_per_s"], "n2000": full_check["with_python_particle_steps_per_s"]}
+    safety = {k: sorted(r["equivalent_safety"] for r in rows if r["rule"] == k)[len(bench) // 2] for k in RULES}  # median
     summary = {
         "study": FULL.name, "lines": len(full), "cores": CORES,
         "wall_hours_on_2_cores": {k: v["wall_hours_on_2_cores"] for k, v in per_rule.items()},
         "cost_ratio_example_over_ours": {k: per_rule[k]["core_seconds"] / per_rule["ours"]["core_seconds"] for k in per_rule},
-        "equivalent_safety_median": {k: sorted(r["equivalent_safety"] for r in rows if r["rule"] == k)[len(bench) // 2] for k in RULES},
+        "equivalent_safety_median": safety,
         "particle_steps_per_s_rhombus": per_particle,
         "full_size_setup_seconds": full_check["setup_seconds"],
-        "accuracy": accuracy({k: sorted(r["equivalent_safety"] for r in rows if r["rule"] == k)[len(bench) // 2] for k in RULES}),
+        "accuracy": accuracy(safety),
         "per_line": per_rule,
     }
     paired = launcher.REPO / "results" / "numerics" / "paired" / "recommended.json"
