@@ -6,12 +6,12 @@ from __future__ import annotations
 
 import numpy as np
 from yade import O, utils
-from yade.minieigenHP import Matrix3
+from yade.minieigenHP import Matrix3, Vector3
 from yade.wrapper import InteractionLoop, Law2_ScGeom_FrictPhys_CundallStrack, Sphere
 
 from yade_cases.export import vec
 
-__all__ = ["particles", "love_weber", "coordination", "overlaps_over_d50", "Energy"]
+__all__ = ["particles", "image_shift", "love_weber", "coordination", "overlaps_over_d50", "Energy"]
 
 
 def particles() -> dict[int, list]:
@@ -30,6 +30,19 @@ def _parents() -> dict:
             if b is not None and isinstance(b.shape, Sphere)}
 
 
+_ZERO = Vector3(0, 0, 0)
+
+
+def image_shift(i):
+    """The shift of body 2 of interaction ``i`` to its image that touches body 1 (m): in a periodic
+    cell ``hSize * cellDist`` (YADE's convention: the branch from 1 to 2 is pos2 + hSize cellDist -
+    pos1, as in ``getStress`` and ``PeriTriaxController``), else zero."""
+    if not O.periodic:
+        return _ZERO
+    c = i.cellDist
+    return O.cell.hSize * Vector3(c[0], c[1], c[2])
+
+
 def love_weber(volume: float, branch: str = "centroid", parent: dict | None = None, pairs: set | None = None) -> np.ndarray:
     """Average stress of the contacts, (3, 3) (Pa, YADE's sign: tension positive).
 
@@ -39,6 +52,7 @@ def love_weber(volume: float, branch: str = "centroid", parent: dict | None = No
     particles' centroids (clump centroids) and boundary contacts with the branch from the
     particle's centroid to the contact point, so that it balances the walls' forces.
     The sum runs in minieigen's C++ vector arithmetic (one Python iteration per contact).
+    In a periodic cell body 2 is taken at its image that touches body 1 (:func:`image_shift`).
     ``parent`` (:func:`_parents`) may be passed in; ``pairs``, a set, collects the touching particle
     pairs on the way (what :func:`coordination` counts), so that one pass serves both.
     """
@@ -52,9 +66,9 @@ def love_weber(volume: float, branch: str = "centroid", parent: dict | None = No
         f = ph.normalForce + ph.shearForce  # on body 2
         a, b = i.id1, i.id2
         if branch != "centroid":
-            arm = pos[b] - pos[a]
+            arm = pos[b] + image_shift(i) - pos[a]
         elif a in parent and b in parent:
-            arm = pos[parent[b]] - pos[parent[a]]
+            arm = pos[parent[b]] + image_shift(i) - pos[parent[a]]
             if pairs is not None:
                 pairs.add((parent[a], parent[b]) if parent[a] < parent[b] else (parent[b], parent[a]))
         elif b in parent:
@@ -98,7 +112,8 @@ class Energy:
 
     The boundary work is the stress controller's own sum (``TriaxialStressController.externalWork``,
     C++, every step: the force the particles exert on each controlled wall times its displacement,
-    so the work on the sample is its negative) plus, for bodies moved at a prescribed constant
+    so the work on the sample is its negative, ``work_sign`` -1; ``PeriTriaxController.externalWork``
+    is the cell's stress power sum(sigma : velGrad) V dt, the work on the sample, ``work_sign`` +1) plus, for bodies moved at a prescribed constant
     velocity (``prescribed``), -v . (integral of their force), integrated by the trapezoid rule over
     the calls of :meth:`tick` (one per history row). The elastic energy and the damping dissipation
     are YADE's (``O.energy``: ``elastPotential``, ``nonviscDamp``), the friction dissipation the
@@ -111,8 +126,9 @@ class Energy:
     counted becomes an offset).
     """
 
-    def __init__(self, state: dict, controller, prescribed=()):
+    def __init__(self, state: dict, controller, prescribed=(), work_sign: float = -1.0):
         self.state, self.controller, self.prescribed = state, controller, list(prescribed)
+        self.work_sign = float(work_sign)
         state.setdefault("prescribed_work", 0.0)
         state["friction_offset"] = state.get("friction_offset", 0.0) + state.get("friction_seen", 0.0)
         state["friction_seen"] = 0.0
@@ -146,7 +162,7 @@ class Energy:
         """Terms since the start, and the error |W - sum| / max(|W|, sum of magnitudes)."""
         now, start = self.terms(), self.state["start"]
         d = {k: now[k] - start[k] for k in now}
-        work = -(float(self.controller.externalWork) - self.state["work0"]) + self.state["prescribed_work"]
+        work = self.work_sign * (float(self.controller.externalWork) - self.state["work0"]) + self.state["prescribed_work"]
         stored = sum(d.values())
         scale = max(abs(work), abs(d["elastic"]) + d["friction"] + d["damping"] + abs(d["kinetic"]), 1e-300)
         return {"boundary_work": work, **{f"energy_{k}": v for k, v in d.items()},

@@ -181,6 +181,9 @@ class Scene:
     SPEC: dict = {}
     #: keys of the parameters that make the prepared sample (its cache key, with the templates' hashes)
     SAMPLE_KEYS: tuple = ()
+    #: YADE's stress controller of the loading, and the sign that makes its ``externalWork`` the
+    #: work done on the sample (``TriaxialStressController`` sums the particles' work on the walls: -1)
+    CONTROLLER, WORK_SIGN = TriaxialStressController, -1
 
     def __init__(self):
         try:
@@ -319,7 +322,8 @@ class Scene:
             find(GlobalStiffnessTimeStepper).timestepSafetyCoefficient = self.P["safety"]
             find(NewtonIntegrator).damping = self.P["damping"]
         self.bind()
-        self.energy = measure.Energy(run.state.setdefault("energy", {}), find(TriaxialStressController), self.prescribed())
+        self.energy = measure.Energy(run.state.setdefault("energy", {}), find(self.CONTROLLER), self.prescribed(),
+                                     work_sign=self.WORK_SIGN)
         guards.check_inputs(run, self.P["young"], self.stress, self.steps_needed(), self.P["max_steps"])
         bench = int(os.environ.get("YADE_CASES_BENCHMARK", "0"))
         if bench:
