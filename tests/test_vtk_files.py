@@ -21,7 +21,7 @@ def make_snapshot(shift, angle, t):
     owner = np.array([0, 0, 1, 1, 2])
     pos = centres[owner] + arms @ rot.T + shift
     d = {"schema": np.array(snapshot.SCHEMA), "time": np.array(t), "iter": np.array(100), "dt": np.array(1e-5),
-         "volume": np.array(30.0),
+         "volume": np.array(30.0), "periodic": np.array(0), "cell": np.zeros((3, 3)),
          "sphere_id": np.array([0, 1, 2, 3, 4]), "sphere_pos": pos, "sphere_radius": np.array([0.6, 0.6, 0.5, 0.5, 0.7]),
          "sphere_clump": np.array([10, 10, 11, 11, 4]),
          "particle_id": np.array([10, 11, 4]), "particle_pos": centres + shift, "particle_mass": np.array([2.0, 1.5, 1.0]),

@@ -4,7 +4,10 @@
 (the schema, as data, which the analysis reads back and checks).
 
 Conventions: SI units; compression positive for ``contact_fn``; the force body 1 exerts on body 2
-is ``fn n + fs`` (YADE's ``normalForce + shearForce``; body 1 gets the opposite).
+is ``fn n + fs`` (YADE's ``normalForce + shearForce``; body 1 gets the opposite). In a periodic
+cell (``O.periodic``) the branch vectors go to body 2's image that touches body 1, pos2 + hSize
+cellDist - pos1 (YADE's convention), and the snapshot records the cell (``periodic``, ``cell``);
+positions are YADE's, which a periodic cell does not wrap (continuous displacements).
 """
 from __future__ import annotations
 
@@ -34,7 +37,8 @@ def snapshot(path, volume: float, walls=()):
     part = {i: O.bodies[i] for i in pids}
     ppos = {i: np.array(vec(part[i].state.pos)) for i in pids}
     spos = {b.id: vec(b.state.pos) for b in spheres}
-    cids, cpart, cpt, cn, cfn, cfs, wcp, wcpt, wcf = [], [], [], [], [], [], [], [], []
+    cids, cpart, cpt, cn, cfn, cfs, cdist, wcp, wcpt, wcf = [], [], [], [], [], [], [], [], [], []
+    periodic = bool(O.periodic)
     wall_set = set(walls)
     for it in O.interactions:  # one pass: raw per-contact values, arithmetic in numpy afterwards
         if not it.isReal:
@@ -49,6 +53,8 @@ def snapshot(path, volume: float, walls=()):
             cn.append(vec(n))
             cfn.append(float(phys.normalForce.dot(n)))  # YADE: normalForce = kn un n, un > 0 in compression
             cfs.append(vec(phys.shearForce))
+            if periodic:
+                cdist.append(list(it.cellDist))
         elif (a in wall_set or b in wall_set) and (a in parent or b in parent):  # particle-wall contact
             f = vec(phys.normalForce + phys.shearForce)
             sph = b if b in parent else a
@@ -59,7 +65,9 @@ def snapshot(path, volume: float, walls=()):
     ci = np.array(cids, int).reshape(-1, 2)
     pp = lambda ids: np.array([ppos[i] for i in ids]).reshape(-1, 3)  # noqa: E731
     sp = lambda ids: np.array([spos[i] for i in ids], float).reshape(-1, 3)  # noqa: E731
-    cbr, csbr = pp(cp[:, 1]) - pp(cp[:, 0]), sp(ci[:, 1]) - sp(ci[:, 0])
+    cell = np.array([[float(O.cell.hSize[r, c]) for c in range(3)] for r in range(3)]) if periodic else np.zeros((3, 3))
+    shift = np.asarray(cdist, float).reshape(-1, 3) @ cell.T if periodic else 0.0  # hSize cellDist per contact
+    cbr, csbr = pp(cp[:, 1]) + shift - pp(cp[:, 0]), sp(ci[:, 1]) + shift - sp(ci[:, 0])
     wcb = np.array(wcpt, float).reshape(-1, 3) - pp(wcp)  # from the particle's centroid to the contact
     wpos, wn, wf = [], [], []
     for w in walls:
@@ -76,6 +84,7 @@ def snapshot(path, volume: float, walls=()):
         wf.append(vec(O.forces.f(w)))
     arr = lambda x, shape: np.asarray(x, float).reshape(shape)  # noqa: E731
     fields = dict(schema=SCHEMA, time=float(O.time), iter=O.iter, dt=float(O.dt), volume=float(volume),
+             periodic=int(periodic), cell=cell,
              sphere_id=np.array([b.id for b in spheres], int),
              sphere_pos=arr([vec(b.state.pos) for b in spheres], (-1, 3)),
              sphere_radius=arr([b.shape.radius for b in spheres], (-1,)),
