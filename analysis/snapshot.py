@@ -14,7 +14,7 @@ import numpy as np
 
 SCHEMA = 2
 #: Schemas :func:`load` still reads: schema 1 came before the periodic cell, so every schema-1
-#: snapshot is of a walled scene (``periodic`` 0, ``cell`` zeros), which is what it is read as.
+#: snapshot is of a walled scene (``periodic`` 0, ``cell_hsize`` zeros), which is what it is read as.
 READS = (1, 2)
 #: Every field of a snapshot: name -> (shape, meaning). -1 stands for the count named in the module
 #: docstring; the writer (:func:`yade_cases.export.snapshot`) writes exactly these fields.
@@ -23,7 +23,7 @@ FIELDS = {
     "time": ((), "simulated time (s)"), "iter": ((), "iteration"), "dt": ((), "time step (s)"),
     "volume": ((), "the sample volume the scene states (m^3; area x thickness in 2D)"),
     "periodic": ((), "1: a periodic cell (branches to the touching image; positions not wrapped), 0: walls"),
-    "cell": ((3, 3), "the periodic cell's hSize, its columns the cell's base vectors (m); zeros without a cell"),
+    "cell_hsize": ((3, 3), "the periodic cell's hSize, its columns the cell's base vectors (m); zeros without a cell"),
     "sphere_id": ((-1,), "YADE id of each sphere"), "sphere_pos": ((-1, 3), "sphere centres (m)"),
     "sphere_radius": ((-1,), "sphere radii (m)"),
     "sphere_clump": ((-1,), "particle (clump, or the sphere itself) each sphere belongs to"),
@@ -80,7 +80,7 @@ def load(path: str | Path) -> dict[str, np.ndarray]:
     if int(d.get("schema", -1)) not in READS:
         raise SnapshotError(f"{path}: snapshot schema {d.get('schema')} is not {SCHEMA}; re-export it")
     if int(d["schema"]) == 1:  # before periodic cells (:data:`READS`)
-        d.update(periodic=np.array(0), cell=np.zeros((3, 3)))
+        d.update(periodic=np.array(0), cell_hsize=np.zeros((3, 3)))
     for k, (shape, _) in FIELDS.items():
         if k not in d:
             raise SnapshotError(f"{path}: field {k} is missing")

@@ -18,8 +18,8 @@ For snapshot ``snap_XXX.npz`` it writes, in ``DIR`` (default ``RUN_DIR/vtk``), u
   fs``), ``normal`` (unit, from body 1 to body 2) and ``particles`` (the two particle ids);
 - ``walls_XXX.vtu`` -- each wall as a rectangle in its plane (through ``wall_pos``, normal
   ``wall_normal``) covering the spheres' bounding box, with cell data ``wall_id``, ``normal`` and ``force`` (N, exerted by the
-  particles); a snapshot with a periodic cell (``cell_hsize`` (3, 3), the cell's base vectors as
-  columns, origin 0) gets the cell as a hexahedron instead.
+  particles); a snapshot of a periodic cell (``periodic`` 1; ``cell_hsize`` (3, 3), the cell's base
+  vectors as columns, origin 0) gets the cell as a hexahedron instead.
 
 and one ``.pvd`` series per kind (``spheres.pvd``, ...), whose time is the snapshot's ``time`` (s):
 ParaView opens a ``.pvd`` as one time-dependent data set.
@@ -113,11 +113,13 @@ def particles_mesh(d: dict, first: dict):
 
 
 def contacts_mesh(d: dict):
-    """The contacts of ``d`` as lines between the two spheres' centres (a ``meshio.Mesh``)."""
+    """The contacts of ``d`` as lines between the two spheres' centres (a ``meshio.Mesh``); across a
+    periodic boundary from sphere 1 to the image of sphere 2 that touches it (``contact_sphere_branch``)."""
     import meshio
     k = _index(d["sphere_id"], d["contact_ids"].reshape(-1), "contact_ids").reshape(-1, 2)
     c = len(k)
-    pts = d["sphere_pos"][k].reshape(-1, 3).astype(float)
+    first = d["sphere_pos"][k[:, 0]].astype(float)
+    pts = np.stack([first, first + d["contact_sphere_branch"]], axis=1).reshape(-1, 3)
     cd = {"fn": d["contact_fn"].astype(float), "fs": d["contact_fs"].astype(float),
           "force": snapshot.contact_forces(d), "normal": d["contact_normal"].astype(float),
           "particles": d["contact_particles"].astype(np.int64)}
@@ -141,7 +143,7 @@ def _rectangle(point, normal, lo, hi) -> np.ndarray:
 def walls_mesh(d: dict):
     """The walls of ``d`` as rectangles spanning the sample (or its periodic cell as a hexahedron)."""
     import meshio
-    if "cell_hsize" in d:
+    if int(d.get("periodic", 0)):
         h = np.asarray(d["cell_hsize"], float)
         corners = np.array([h @ np.array(c, float) for c in
                             ((0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1))])

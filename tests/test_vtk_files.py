@@ -21,7 +21,7 @@ def make_snapshot(shift, angle, t):
     owner = np.array([0, 0, 1, 1, 2])
     pos = centres[owner] + arms @ rot.T + shift
     d = {"schema": np.array(snapshot.SCHEMA), "time": np.array(t), "iter": np.array(100), "dt": np.array(1e-5),
-         "volume": np.array(30.0), "periodic": np.array(0), "cell": np.zeros((3, 3)),
+         "volume": np.array(30.0), "periodic": np.array(0), "cell_hsize": np.zeros((3, 3)),
          "sphere_id": np.array([0, 1, 2, 3, 4]), "sphere_pos": pos, "sphere_radius": np.array([0.6, 0.6, 0.5, 0.5, 0.7]),
          "sphere_clump": np.array([10, 10, 11, 11, 4]),
          "particle_id": np.array([10, 11, 4]), "particle_pos": centres + shift, "particle_mass": np.array([2.0, 1.5, 1.0]),
@@ -86,7 +86,7 @@ def test_the_files_read_back_equal_the_snapshots(run):
 
 def test_a_periodic_cell_is_one_hexahedron(run):
     d = make_snapshot(np.zeros(3), 0.0, 0.0)
-    d["cell_hsize"] = np.diag([4.0, 3.0, 1.0])
+    d["periodic"], d["cell_hsize"] = np.array(1), np.diag([4.0, 3.0, 1.0])
     m = vtk_files.walls_mesh(d)
     assert m.cells_dict["hexahedron"].shape == (1, 8) and np.allclose(m.points.max(axis=0), [4, 3, 1])
 
@@ -94,3 +94,18 @@ def test_a_periodic_cell_is_one_hexahedron(run):
 def test_the_script_names_a_folder_without_snapshots(tmp_path):
     res = subprocess.run([REPO / "scripts" / "export-vtk", tmp_path], capture_output=True, text=True)
     assert res.returncode == 2 and "no snap_*.npz" in res.stderr
+
+
+def test_a_schema_1_snapshot_reads_as_walled_and_a_schema_2_one_needs_its_cell(tmp_path):
+    """Schema 1 came before periodic cells: it reads as a walled scene's; schema 2 must say."""
+    d = make_snapshot(np.zeros(3), 0.0, 0.0)
+    old = {k: v for k, v in d.items() if k not in ("periodic", "cell_hsize")}
+    np.savez(tmp_path / "old.npz", **{**old, "schema": np.array(1)})
+    got = snapshot.load(tmp_path / "old.npz")
+    assert int(got["periodic"]) == 0 and np.array_equal(got["cell_hsize"], np.zeros((3, 3)))
+    np.savez(tmp_path / "new.npz", **{**old, "schema": np.array(2)})
+    with pytest.raises(snapshot.SnapshotError, match="field periodic is missing"):
+        snapshot.load(tmp_path / "new.npz")
+    np.savez(tmp_path / "bad.npz", **{**d, "cell_hsize": np.zeros((3, 2))})
+    with pytest.raises(snapshot.SnapshotError, match="cell_hsize has shape"):
+        snapshot.load(tmp_path / "bad.npz")

@@ -6,7 +6,7 @@
 Conventions: SI units; compression positive for ``contact_fn``; the force body 1 exerts on body 2
 is ``fn n + fs`` (YADE's ``normalForce + shearForce``; body 1 gets the opposite). In a periodic
 cell (``O.periodic``) the branch vectors go to body 2's image that touches body 1, pos2 + hSize
-cellDist - pos1 (YADE's convention), and the snapshot records the cell (``periodic``, ``cell``);
+cellDist - pos1 (YADE's convention), and the snapshot records the cell (``periodic``, ``cell_hsize``);
 positions are YADE's, which a periodic cell does not wrap (continuous displacements).
 """
 from __future__ import annotations
@@ -84,7 +84,7 @@ def snapshot(path, volume: float, walls=()):
         wf.append(vec(O.forces.f(w)))
     arr = lambda x, shape: np.asarray(x, float).reshape(shape)  # noqa: E731
     fields = dict(schema=SCHEMA, time=float(O.time), iter=O.iter, dt=float(O.dt), volume=float(volume),
-             periodic=int(periodic), cell=cell,
+             periodic=int(periodic), cell_hsize=cell,
              sphere_id=np.array([b.id for b in spheres], int),
              sphere_pos=arr([vec(b.state.pos) for b in spheres], (-1, 3)),
              sphere_radius=arr([b.shape.radius for b in spheres], (-1,)),
