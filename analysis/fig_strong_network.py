@@ -10,7 +10,7 @@ from . import contacts, snapshot
 from .figures import label, main, plt
 
 #: The scenes whose studies get this figure (scripts/figures, the workflow, the README).
-SCENES = ("biaxial", "direct_shear")
+SCENES = ("biaxial", "periodic_biaxial", "direct_shear")
 
 
 def build(study):

@@ -42,6 +42,10 @@ OUTLINES = "shapes/data/stoyan_sand/sand_outlines_long.csv"
 #: Files the analysis writes into run folders: not part of a run's result.
 DERIVED = {"analysis.csv", "analysis.json"}
 LIB2D, SEA = "results/clumps/library_2d/seed2_*.npz", "results/clumps/library_3d/sea/*.npz"
+#: walls_vs_periodic's hours: size_2d's 10.5 h by particle-steps, its n = 800 lines 4800 / 36000 of
+#: them (1.4 h walled), times 1.7, the periodic cell's cost per particle-step over the walls' (200
+#: rhombus clumps, 1.6 MPa, I = 1e-3, one loaded machine: 125e3 against 211e3 particle-steps/s)
+WALLS_VS_PERIODIC_H = 2.4
 
 
 @dataclass
@@ -109,6 +113,11 @@ def steps(full: bool) -> list[Step]:
             Step("size_2d", [["scripts/study-chunk", "yade_cases/tables/size_2d.table", "yade_cases/biaxial.py",
                               "--until-done"]], ["yade_cases/tables/size_2d.table", LIB2D], [],
                  ["results/studies/size_2d"], 10.5 * 3600, clean=False),
+            # the periodic cell's pairs of size_2d's n = 800 walled runs (issue 13; docs/methods.md#941-periodic-cell)
+            Step("walls_vs_periodic", [["scripts/study-chunk", "yade_cases/tables/walls_vs_periodic.table",
+                                        "yade_cases/periodic_biaxial.py", "--until-done"]],
+                 ["yade_cases/tables/walls_vs_periodic.table", LIB2D], [], ["results/studies/walls_vs_periodic"],
+                 WALLS_VS_PERIODIC_H * 3600, clean=False),
             Step("convergence", [["scripts/convergence-study"]], [LIB2D, OUTLINES],
                  [], ["results/numerics/error_vs_runtime.csv"],
                  3600, clean=False),

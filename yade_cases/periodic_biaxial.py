@@ -3,7 +3,7 @@ walls, on the same skeleton and with the same parameters and history columns as
 ``yade_cases/biaxial.py`` (whose walled runs keep the localisation pictures).
 
 Run: ``yade -n -x -j1 yade_cases/periodic_biaxial.py [RUN_DIR]``, parameters and tables as for
-``yade_cases/biaxial.py``; methods: ``docs/methods.md#95-periodic-cell``.
+``yade_cases/biaxial.py``; methods: ``docs/methods.md#941-periodic-cell``.
 
 Geometry: YADE's periodic cell (``O.periodic``), no walls, no gravity; the particles start on the
 walled scene's lattice (2:1, height:width), which becomes the cell. 2D: one layer of discs or
