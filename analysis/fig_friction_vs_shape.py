@@ -1,4 +1,6 @@
-"""Peak and critical-state friction angles against each shape index of seed 2's eight shapes."""
+"""Peak and critical-state friction angles against each shape index of seed 2's eight shapes: the
+mean over the seeds +- its 95 % interval per shape (and stress); end-window values, where no run
+met the critical criterion, drawn hollow."""
 import csv
 import math
 import sys
@@ -7,7 +9,8 @@ from pathlib import Path
 from shapes import records
 from shapes.characterize2d import index_table
 
-from .figures import main, plt, shape_of
+from . import headline
+from .figures import ANGLES, cell_errorbars, main, plt, shape_name
 
 #: The scenes whose studies get this figure (scripts/figures, the workflow, the README).
 SCENES = ("biaxial",)
@@ -38,28 +41,35 @@ def shape_indexes(path: Path = INDEXES, table1: Path = TABLE1) -> dict:
 def build(study):
     idx = shape_indexes()
     chosen = index_table.friction_indexes()
+    cells = headline.cells(study)
+    for c in cells:
+        if (shape := shape_name(c["shape"])) not in idx:
+            raise SystemExit(f"shape {shape!r} is not in {INDEXES}; this figure is for seed 2's shapes")
+        c["index"] = idx[shape]
+    stresses = sorted({c["confining_stress_pa"] for c in cells})
     ncol = 3
     fig, axes = plt.subplots(math.ceil(len(chosen) / ncol), ncol, figsize=(12, 3.5 * math.ceil(len(chosen) / ncol)),
                              squeeze=False)
     rows = []
-    for r in study:
-        shape = shape_of(r)
-        if shape not in idx:
-            raise SystemExit(f"{r['name']}: shape {shape!r} is not in {INDEXES}; this figure is for seed 2's shapes")
-        s = r["summary"]
-        rows.append({"run": r["name"], "shape": shape, "peak_friction_deg": s["peak_friction_deg"],
-                     "critical_friction_deg": s["critical_friction_deg"], **idx[shape]})
     for ax, index in zip(axes.ravel(), chosen):
         k = index.name
-        x = [row[k] for row in rows]
-        ax.plot(x, [row["peak_friction_deg"] for row in rows], "o", label="peak")
-        ax.plot(x, [row["critical_friction_deg"] for row in rows], "s", mfc="none", label="critical state")
-        for row in rows:
-            ax.annotate(row["shape"], (row[k], row["peak_friction_deg"]), fontsize=6, xytext=(2, 2), textcoords="offset points")
+        for j, stress in enumerate(stresses):
+            mine = [c for c in cells if c["confining_stress_pa"] == stress]
+            x = [c["index"][k] for c in mine]
+            tag = f" {stress / 1e3:g} kPa" if len(stresses) > 1 else ""
+            for which in ("peak", "critical", "end"):
+                drawn = cell_errorbars(ax, x, mine, which, color=f"C{j}" if len(stresses) > 1 else None,
+                                       label=ANGLES[which][0] + tag)
+                rows += [{"index": k, "index_value": d["x"], "confining_stress_pa": stress,
+                          **{q: d[q] for q in ("angle", "mean", "half_width", "runs")}} for d in drawn]
+        for c in cells:
+            ax.annotate(shape_name(c["shape"]), (c["index"][k], c["peak_mean"]), fontsize=6, xytext=(2, 2),
+                        textcoords="offset points")
         ax.set(xlabel=index.label, ylabel="friction angle (deg)")
     for ax in axes.ravel()[len(chosen):]:
         ax.set_visible(False)
-    axes[0, 0].legend(fontsize=8)
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle("mean over the seeds +- 95 % interval; SF and AF from seed 2's Table 1", fontsize=9)
     fig.tight_layout()
     return fig, rows
 

@@ -154,9 +154,60 @@ def label(run: dict) -> str:
     return run["name"]
 
 
-def shape_of(run: dict) -> str:
-    """The shape of a run, as its ``params.json`` says (``seed2_rhombus`` -> ``rhombus``)."""
-    return re.sub(r"^seed2_", "", run["params"]["shape"])
+def shape_name(shape: str) -> str:
+    """A shape as figures name it: a run's ``params.json`` shape without the template library's
+    prefix (``seed2_rhombus`` -> ``rhombus``)."""
+    return re.sub(r"^seed2_", "", shape)
+
+
+#: How each angle of a cell is drawn: (label, marker, filled). The end window is drawn apart and
+#: never as critical: a cell's critical angle is over the runs that met the criterion only.
+ANGLES = {"peak": ("peak", "o", True), "critical": ("critical state", "s", True),
+          "end": ("end window (criterion not met)", "s", False)}
+
+
+def cell_errorbars(ax, x, cells: list[dict], which: str, color=None, offset: float = 0.0, label: str | None = None,
+                   line: bool = False) -> list[dict]:
+    """Draw one angle of study cells (:func:`analysis.headline.cells`) as mean +- its 95 % interval.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    x : (n,) array_like
+        The abscissa of each cell.
+    cells : list of dict
+        ``n`` rows of :func:`analysis.headline.cells`.
+    which : str
+        ``peak``, ``critical`` or ``end`` (:data:`ANGLES`); for ``end`` only the cells where no run
+        reached the critical state are drawn, so an end value never stands in for a critical one.
+    color, offset
+        Matplotlib colour; a shift of x (same unit) to keep overlapping bars apart.
+    label, line
+        The legend entry (default: the angle's, :data:`ANGLES`); join the points with a line.
+
+    Returns
+    -------
+    list of dict
+        The points drawn: ``x``, ``angle``, ``mean``, ``half_width`` (deg; NaN where a single
+        run gives no interval, drawn without a bar) and ``runs``.
+    """
+    text, marker, filled = ANGLES[which]
+    drawn = []
+    for xi, c in zip(x, cells):
+        if which == "end" and c["critical_runs"] > 0:
+            continue
+        m, h = c[f"{which}_mean"], c[f"{which}_half_width"]
+        if not np.isfinite(m):
+            continue
+        n = c["critical_runs"] if which == "critical" else c["runs"]
+        drawn.append({"x": float(xi) + offset, "angle": which, "mean": float(m),
+                      "half_width": float(h) if np.isfinite(h) else float("nan"), "runs": int(n)})
+    if drawn:
+        xs, ms = [d["x"] for d in drawn], [d["mean"] for d in drawn]
+        err = [0.0 if np.isnan(d["half_width"]) else d["half_width"] for d in drawn]
+        ax.errorbar(xs, ms, yerr=err, fmt=marker + ("-" if line else ""), color=color, mfc=None if filled else "none",
+                    capsize=3, lw=1, label=text if label is None else label)
+    return drawn
 
 
 def inputs_of(study: list[dict], extra=()) -> list[Path]:

@@ -8,16 +8,27 @@ Independently, the means are fitted by weighted least squares to phi(N) = phi_in
 (:func:`extrapolate`; the boundary layer of a walled sample is a share ~ 1 / sqrt(N) of a 2D
 sample), whose phi_inf carries its 95 % interval (t with sizes - 2 degrees of freedom, the
 residuals' scale when larger than the seeds' one).
+
+``python -m analysis.size RUNS --out DIR`` applies it to a folder of run folders (a size series,
+e.g. ``results/studies/size_2d/runs``), per cell (shape x confining stress): ``size.csv`` (the
+per-size intervals and the steps), ``size.json`` (the verdicts and extrapolations), ``size.md``
+and ``fig_size.png`` (each angle against 1 / sqrt(N) with its interval and the fitted line). A
+critical angle counts only from runs that reached the critical state.
 """
 from __future__ import annotations
 
+import argparse
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 
-from . import intervals
+from shapes import records
 
-__all__ = ["TOLERANCE", "by_size", "steps", "extrapolate", "study_size"]
+from . import intervals, runs
+
+__all__ = ["TOLERANCE", "by_size", "steps", "extrapolate", "study_size", "rows_of", "main"]
 
 #: Largest change to the next size for a converged size (degrees).
 TOLERANCE = {"peak_friction_deg": 0.5, "critical_friction_deg": 1.0}
@@ -136,3 +147,111 @@ def study_size(rows: list[dict], outputs=tuple(TOLERANCE)) -> dict:
     sizes = [out[o]["converged_at"] for o in outputs]
     out["converged_at"] = max(sizes) if all(s is not None for s in sizes) else None
     return out
+
+
+LABELS = {"peak_friction_deg": "peak", "critical_friction_deg": "critical state"}
+
+
+def rows_of(table: list[dict]) -> dict[tuple, list[dict]]:
+    """The finished runs of a size series as :func:`study_size` rows, per (shape, confining stress).
+
+    Parameters
+    ----------
+    table : list of dict
+        Runs (:func:`analysis.runs.load`).
+
+    Returns
+    -------
+    dict
+        (shape, stress in Pa) -> rows with ``n`` (the run's particles), the peak angle and the
+        critical angle (NaN unless the run reached the critical state), in degrees.
+    """
+    out: dict[tuple, list[dict]] = {}
+    for r in table:
+        s = r["summary"]
+        if s.get("status") != "done":
+            continue
+        d = runs.describe(r)
+        out.setdefault((d["shape"], float(d["confining_stress_pa"])), []).append(
+            {"n": int(s.get("n_particles") or r["params"]["n"]), "peak_friction_deg": float(s["peak_friction_deg"]),
+             "critical_friction_deg": float(s["critical_friction_deg"]) if s.get("critical_reached") else math.nan})
+    return out
+
+
+def _fmt(v, digits=2):
+    return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.{digits}f}"
+
+
+def markdown(results: dict) -> str:
+    """Per cell and angle: the size steps with their intervals, the verdict and phi_inf."""
+    out = []
+    for (shape, stress), res in results.items():
+        out += [f"## {shape} at {stress / 1e3:g} kPa", "",
+                f"Study size (both angles within tolerance with their intervals): {res['converged_at'] or 'not converged'}", "",
+                "| angle | N -> next | change (deg) | 95 % half-width | tolerance | phi_inf (1/sqrt(N) fit) |", "|---|---|---|---|---|---|"]
+        for o in TOLERANCE:
+            r, e = res[o], res[o]["extrapolation"]
+            ext = f"{_fmt(e['phi_inf'])} +- {_fmt(e['phi_inf_half_width'])} ({e['sizes']} sizes)"
+            for st in r["steps"] or [{"particles": "-", "particles_next": "-", "change": math.nan, "half_width": math.nan}]:
+                out.append(f"| {LABELS[o]} | {st['particles']} -> {st['particles_next']} | {_fmt(st['change'])} | "
+                           f"{_fmt(st['half_width'])} | {r['tolerance_deg']:g} | {ext} |")
+            out.append(f"| {LABELS[o]} | converged at | {r['converged_at'] or '-'} | provisional at | "
+                       f"{r['provisional_at'] or '-'} | |")
+        out.append("")
+    return "\n".join(out)
+
+
+def figure(results: dict):
+    """Each angle against 1 / sqrt(N): the seeds' mean +- 95 % interval per size and the fitted line."""
+    from analysis.figures import plt  # matplotlib only where a figure is drawn
+    fig, axes = plt.subplots(1, len(TOLERANCE), figsize=(5.5 * len(TOLERANCE), 4.2), squeeze=False)
+    for ax, o in zip(axes[0], TOLERANCE):
+        for k, ((shape, stress), res) in enumerate(results.items()):
+            cells = [c for c in res[o]["cells"] if math.isfinite(c["mean"])]
+            if not cells:
+                continue
+            x = np.array([1 / math.sqrt(c["particles"]) for c in cells])
+            err = [c["half_width"] if math.isfinite(c["half_width"]) else 0.0 for c in cells]
+            ax.errorbar(x, [c["mean"] for c in cells], yerr=err, fmt="o", color=f"C{k % 10}", capsize=3,
+                        label=f"{shape} {stress / 1e3:g} kPa")
+            e = res[o]["extrapolation"]
+            if math.isfinite(e["phi_inf"]):
+                xs = np.linspace(0, x.max(), 20)
+                ax.plot(xs, e["phi_inf"] + e["slope"] * xs, "--", color=f"C{k % 10}", lw=1)
+                ax.errorbar([0], [e["phi_inf"]], yerr=[e["phi_inf_half_width"]], fmt="D", color=f"C{k % 10}", capsize=3)
+        ax.set(xlabel="1 / sqrt(N)", ylabel=f"{LABELS[o]} friction angle (deg)", xlim=(-0.002, None),
+               title=f"{LABELS[o]}: mean +- 95 % interval; diamond: N -> infinity")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m analysis.size", description=__doc__.splitlines()[0])
+    ap.add_argument("runs_dir", help="a folder of run folders (results/studies/<table>/runs or $RUNS_ROOT/<table>)")
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args(argv)
+    loaded, failures = runs.load_each(a.runs_dir)
+    groups = rows_of(loaded)
+    if not groups:
+        print(f"size: no finished run under {a.runs_dir}", file=sys.stderr)
+        return 2
+    results = {key: study_size(rows) for key, rows in sorted(groups.items())}
+    table = [{"shape": shape, "confining_stress_pa": stress, "output": o, "particles": c["particles"], "seeds": c["n"],
+              "mean": c["mean"], "sd": c["sd"], "half_width": c["half_width"]}
+             for (shape, stress), res in results.items() for o in TOLERANCE for c in res[o]["cells"]]
+    out = Path(a.out)
+    records.write_csv(out / "size.csv", table)
+    records.write_json(out / "size.json", [{"shape": k[0], "confining_stress_pa": k[1], **v} for k, v in results.items()])
+    records.write_text(out / "size.md", f"# Size convergence of {Path(a.runs_dir).parent.name}\n\n"
+                       "Per size the mean over the seeds; a step is the change of the mean to the next size with the "
+                       "95 % Welch interval; converged where the whole interval is within the tolerance "
+                       "(analysis/size.py).\n\n" + markdown(results))
+    records.write_figure(out / "fig_size.png", figure(results), "analysis/size.py")
+    records.write_json(out / "size_provenance.json", records.provenance(
+        [Path(a.runs_dir) / r["name"] / "summary.json" for r in loaded], {"runs_dir": a.runs_dir, "tolerance_deg": TOLERANCE}))
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

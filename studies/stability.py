@@ -6,7 +6,7 @@ contact stiffness over decades at fixed stress, an aspect ratio of 0.2 (a line o
 clumps with very small members (r_min = 0.02 r_eq), a 10 MPa confining stress, near-rigid walls
 (1000 x stiffer), a time step 10 x the estimate and a loading 500 x too fast. Every case must either
 finish stable (the guards of :func:`yade_cases.scene.guard` never crossed, the energy balance
-closed within :data:`yade_cases.scene.LIMITS`), be refused up front by a stated limit
+closed within :data:`yade_cases.guards.LIMITS`), be refused up front by a stated limit
 (:func:`yade_cases.scene.refuse`), or stop early with a message naming the limit crossed.
 Writes ``results/numerics[/quick]/stability.csv``: case, what it pushes, expected and actual
 outcome, the message, and the figures behind it.
@@ -60,7 +60,8 @@ def cases(root: Path, quick: bool) -> list[dict]:
            ("stiffness_E_over_sigma_1e3", "contact stiffness E = 1000 sigma_3", "stable", {"young": 1.6e9}),
            ("stiffness_E_over_sigma_2e3", "contact stiffness E = 2000 sigma_3 (the seed-2 study)", "stable", {}),
            ("stiffness_E_over_sigma_1e4", "contact stiffness E = 10^4 sigma_3", "stable", {"young": 1.6e10}),
-           ("stiffness_E_over_sigma_1e5", "contact stiffness E = 10^5 sigma_3 (a step 10 x shorter)", "stopped",
+           ("stiffness_E_over_sigma_1e5", "contact stiffness E = 10^5 sigma_3 (a step 10 x shorter; the loading reaches the elastic "
+            "strain sigma / E before a wave crosses the sample, and a lateral wall lets go)", "stopped",
             {"young": 1.6e11}),
            ("aspect_ratio_0.2", "clumps of six discs in a line", "stable", {"templates": line_template(root)}),
            ("tiny_members", "clumps with members down to 0.02 r_eq", "stable", {"templates": tiny_members(root)}),
@@ -72,7 +73,7 @@ def cases(root: Path, quick: bool) -> list[dict]:
             "refused", {"safety": 3.0, "prep_max_iterations": 50_000}),
            ("loading_500x", "inertial number 0.5", "stopped", {"inertial": 0.5})]
     if quick:
-        keep = {"stiffness_E_over_sigma_10", "stiffness_E_over_sigma_1e4", "aspect_ratio_0.2", "tiny_members_small_budget",
+        keep = {"stiffness_E_over_sigma_10", "stiffness_E_over_sigma_1e4", "stiffness_E_over_sigma_1e5", "aspect_ratio_0.2", "tiny_members_small_budget",
                 "near_rigid_walls", "loading_500x"}
         out = [c for c in out if c[0] in keep]
     return out

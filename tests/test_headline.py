@@ -40,3 +40,24 @@ def test_cells_intervals_and_resolution(tmp_path):
     near = dict(cb, peak_mean=40.0)
     assert not headline.resolved(ca, near, "peak")
     assert "41.0 +- 2.5" in (tmp_path / "out" / "headline.md").read_text()
+
+
+def test_the_stress_figure_draws_the_cells_intervals_and_never_an_end_value_as_critical(tmp_path):
+    from analysis import fig_friction_vs_stress, runs
+    for k, p in enumerate((40.0, 41.0, 42.0), 1):  # rhombus at 1.6 MPa: all three critical at 30, 31, 32
+        run(tmp_path, f"r16_{k}", "seed2_rhombus", 1.6e6, k, p, crit=29.0 + k)
+    for k, p in enumerate((35.0, 37.0), 1):  # rhombus at 0.1 MPa: none critical, end windows 28 and 30
+        run(tmp_path, f"r01_{k}", "seed2_rhombus", 1e5, k, p, end=26.0 + 2 * k)
+    run(tmp_path, "c16_1", "seed2_circular", 1.6e6, 1, 25.0, crit=20.0)  # one run: no interval
+    _, rows = fig_friction_vs_stress.build([runs.load(p) for p in sorted(tmp_path.iterdir())])
+    got = {(r["shape"], r["stress_kpa"], r["angle"]): r for r in rows}
+    assert set(got) == {("seed2_rhombus", 1600.0, "peak"), ("seed2_rhombus", 1600.0, "critical"),
+                        ("seed2_rhombus", 100.0, "peak"), ("seed2_rhombus", 100.0, "end"),
+                        ("seed2_circular", 1600.0, "peak"), ("seed2_circular", 1600.0, "critical")}
+    t2 = intervals.t_quantile(2)
+    assert got[("seed2_rhombus", 1600.0, "critical")]["mean"] == pytest.approx(31.0)
+    assert got[("seed2_rhombus", 1600.0, "critical")]["half_width"] == pytest.approx(t2 / math.sqrt(3))
+    end = got[("seed2_rhombus", 100.0, "end")]
+    assert end["mean"] == pytest.approx(29.0) and end["runs"] == 2
+    assert end["half_width"] == pytest.approx(intervals.t_quantile(1) * math.sqrt(2) / math.sqrt(2))
+    assert math.isnan(got[("seed2_circular", 1600.0, "peak")]["half_width"])

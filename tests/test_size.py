@@ -51,3 +51,33 @@ def test_a_converged_series_is_found_at_its_first_flat_step():
     v = size.study_size(rows)
     assert v["peak_friction_deg"]["converged_at"] == 800 and v["critical_friction_deg"]["converged_at"] == 400
     assert v["converged_at"] == 800
+
+
+def test_the_size_report_of_constructed_run_folders(tmp_path):
+    """python -m analysis.size on run folders with known angles: per-size means and intervals, a
+    critical angle only from runs that reached it, the verdict and the outputs."""
+    import csv
+    import json
+    truth = {400: 40.0, 800: 38.0, 1600: 37.0, 3200: 36.8}
+    for n, phi in truth.items():
+        for k, d in enumerate((-0.1, 0.0, 0.1), 1):
+            f = tmp_path / "runs" / f"rhombus_n{n}_s{k}"
+            f.mkdir(parents=True)
+            (f / "params.json").write_text(json.dumps({"scene": "biaxial", "kind": "biaxial", "confining_stress_pa": 1.6e6,
+                                                       "shape": "seed2_rhombus", "seed": k, "n": n}))
+            reached = not (n == 400 and k == 1)  # one run of the smallest size never reached it
+            (f / "summary.json").write_text(json.dumps({
+                "status": "done", "n_particles": n, "peak_friction_deg": phi + d, "critical_reached": reached,
+                "critical_friction_deg": phi - 10 + d if reached else 99.0}))
+            (f / "history.csv").write_text("x,stress_ratio,eps_v\n0,0,0\n")
+    assert size.main([str(tmp_path / "runs"), "--out", str(tmp_path / "out")]) == 0
+    rows = {(r["output"], int(r["particles"])): r for r in csv.DictReader(open(tmp_path / "out" / "size.csv"))}
+    assert float(rows[("peak_friction_deg", 800)]["mean"]) == pytest.approx(38.0)
+    assert float(rows[("peak_friction_deg", 800)]["half_width"]) == pytest.approx(intervals.t_quantile(2) * 0.1 / math.sqrt(3))
+    crit = rows[("critical_friction_deg", 400)]
+    assert int(crit["seeds"]) == 2 and float(crit["mean"]) == pytest.approx(30.05)  # the 99 of the unreached run is left out
+    res = json.loads((tmp_path / "out" / "size.json").read_text())[0]
+    # steps -2.0, -1.0, -0.2 (Welch half-width 0.23): within 0.5 (peak) and 1 (critical) with the interval from 1600 on
+    assert res["peak_friction_deg"]["converged_at"] == 1600 and res["converged_at"] == 1600
+    assert "rhombus" in (tmp_path / "out" / "size.md").read_text()
+    assert (tmp_path / "out" / "fig_size.png").stat().st_size > 10_000

@@ -12,7 +12,7 @@ from yade import O, utils
 from yade_cases.export import vec
 from yade_cases.measure import particles
 
-__all__ = ["LIMITS", "refuse", "check_inputs", "guard", "prep_guard"]
+__all__ = ["LIMITS", "refuse", "check_inputs", "guard", "prep_guard", "servo_guard"]
 
 
 def refuse(run, reason: str) -> None:
@@ -42,7 +42,11 @@ LIMITS = {"kinetic_energy": 1e-2,  # kinetic energy / (sigma_ref * V); quasi-sta
                                    # size suggests: its stiffness E r is small)
           "escape": 1.0,           # a particle's centroid beyond the box by this many d50
           "stiffness_ratio": 100.0,  # smallest E / sigma accepted (refused below)
-          "energy_balance": 0.1}   # largest energy balance error once 10 % of the loading is done
+          "energy_balance": 0.1,   # largest energy balance error once 10 % of the loading is done
+          "servo": 0.1}            # largest relative error of a stress-controlled boundary, every history
+                                   # row of the loading: the studies' runs stay within 0.019 (their
+                                   # servo_max_error); past 0.1 the test is no longer at its stress (a
+                                   # lateral wall that leaves the sample at E = 1e5 sigma reads zero)
 
 
 def guard(box_lo, box_hi, d50: float, sigma_ref: float, volume: float, limits=None, energy_error=None) -> str | None:
@@ -69,6 +73,27 @@ def guard(box_lo, box_hi, d50: float, sigma_ref: float, volume: float, limits=No
         return f"particle {ids[k]} left the box (limit escape = {lim['escape']:g} d50 beyond the walls)"
     if energy_error is not None and energy_error > lim["energy_balance"]:
         return f"energy balance error {energy_error:.3g} exceeds the limit energy_balance = {lim['energy_balance']:g}"
+    return None
+
+
+def servo_guard(stresses: dict, goal: float, limit: float | None = None) -> str | None:
+    """None while every stress-controlled boundary is within ``limit`` (default
+    ``LIMITS['servo']``) of its goal, else a message naming the boundary and the limit.
+
+    Parameters
+    ----------
+    stresses : dict
+        History column (``sigma3``, ``sigma_n``) -> its stress now (Pa, compression positive).
+    goal : float
+        The stress they are held at (Pa).
+    """
+    limit = LIMITS["servo"] if limit is None else limit
+    for name, value in stresses.items():
+        err = abs(value / goal - 1) if math.isfinite(value) else math.inf
+        if err > limit:
+            return (f"{name} = {value:.4g} Pa is {err:.1%} off its goal {goal:.4g} Pa, beyond the limit servo = {limit:g} "
+                    "(the boundary no longer holds the test's stress: a contact stiffness too high for the strain "
+                    "rate, or a wall that left the sample)")
     return None
 
 

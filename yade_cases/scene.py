@@ -352,6 +352,8 @@ class Scene:
         row.update(self.energy.tick(started=x >= TRANSIENT * self.target()), time=float(O.time), inertial_number=self.inertial_number(row), unbalanced=utils.unbalancedForce(),
                    kinetic_energy=utils.kineticEnergy())
         run.record(row, "loading", x, self.target(), row["stress_ratio"])
+        if bad := guards.servo_guard({c: row[c] for c in self.servo_columns()}, self.stress):  # every row: a row's numbers
+            return run.finish(f"stopped at iteration {O.iter}, {self.kind} x = {x:.4f}: {bad}")
         if n % P["guard_every"] == 0 or x >= self.target():
             lo, hi = self.bounds()
             bad = guards.guard(lo, hi, self.D50, self.stress, self.volume(),
