@@ -18,7 +18,7 @@ spec.loader.exec_module(wf)
 def test_every_figure_module_declares_its_scenes():
     scenes = figures.figure_scenes()
     assert set(scenes) == {p.stem[4:] for p in (REPO / "analysis").glob("fig_*.py")}
-    assert scenes["friction_vs_shape"] == ("biaxial",)
+    assert scenes["friction_vs_shape"] == ("biaxial", "periodic_biaxial")
     assert "friction_vs_shape" in figures.figure_names("biaxial")
     assert "friction_vs_shape" not in figures.figure_names("direct_shear")
     assert "curves" in figures.figure_names("direct_shear")
