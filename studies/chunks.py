@@ -32,6 +32,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -172,13 +173,17 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=None, help="results folder (default results/studies/<table's stem>)")
     ap.add_argument("--dry-run", action="store_true", help="print the next chunk and its estimate, run nothing")
     ap.add_argument("--status", action="store_true", help="print what is done and what is left, run nothing")
+    ap.add_argument("--only", default=None, metavar="REGEX",
+                    help="run only the lines whose description matches REGEX (e.g. _n800_: a pair of another table's "
+                         "lines first); the summary and headline still cover every collected line")
     ap.add_argument("--until-done", action="store_true",
                     help="run chunk after chunk until every line is collected (the workflow's mode; each chunk is "
                          "collected as it ends, so a stop loses at most the chunk in progress)")
     a = ap.parse_args(argv)
     if a.until_done and not (a.dry_run or a.status):
         one = [x for x in (argv if argv is not None else sys.argv[1:]) if x != "--until-done"]
-        left = lambda: len(status(Path(a.table).resolve(), results_folder(a.table, a.out))[1])  # noqa: E731
+        left = lambda: len([ln for ln in status(Path(a.table).resolve(), results_folder(a.table, a.out))[1]  # noqa: E731
+                            if not a.only or re.search(a.only, ln["description"])])
         while (before := left()) > 0:
             code = main(one)
             if left() >= before:  # nothing collected: a failing line would loop for ever
@@ -195,6 +200,11 @@ def main(argv=None) -> int:
         done, todo, cost = status(table, out)
     except ValueError as err:  # a faulty table line, named by the reader
         ap.error(str(err))
+    if a.only:
+        try:
+            todo = [ln for ln in todo if re.search(a.only, ln["description"])]
+        except re.error as err:
+            ap.error(f"--only {a.only!r}: not a regular expression ({err})")
     rest = sum(estimate_seconds(ln, cost) for ln in todo) / a.cores / 3600
     print(f"[chunk] {table.name}: {len(done)} of {len(done) + len(todo)} lines done; the rest about {rest:.1f} h on "
           f"{a.cores} cores (coefficient x{cost['loading'] / DEFAULT_COST['loading']:.2f} of the default)", flush=True)

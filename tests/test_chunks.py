@@ -67,6 +67,12 @@ def test_dry_run_plans_a_table_without_running(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "0 of 2 lines done" in text and "next: 1 lines (small)" in text
     assert not (tmp_path / "out").exists()
+    assert chunks.main([str(t), str(scene), "--out", str(tmp_path / "out"), "--hours", "9", "--cores", "1",
+                        "--dry-run", "--only", "^lar"]) == 0
+    assert "next: 1 lines (large)" in capsys.readouterr().out  # the other line is left out, whatever the budget
+    with pytest.raises(SystemExit):
+        chunks.main([str(t), str(scene), "--out", str(tmp_path / "out"), "--dry-run", "--only", "("])
+    assert "--only '(': not a regular expression" in capsys.readouterr().err
 
 
 def test_until_done_runs_chunk_after_chunk_and_a_later_call_has_nothing_left(tmp_path, monkeypatch, capsys):
