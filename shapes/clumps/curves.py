@@ -61,10 +61,16 @@ def flat_grains() -> list[solids.Solid]:
     return [solids.box(0.5, 0.5, 0.5, "cube"), solids.box(1.0, 0.5, 0.5, "box_2_1_1")]
 
 
+def clump_key(grain: str, method: str, n: int) -> str:
+    """Name of one clump in ``flat_faces_clumps.npz`` (arrays ``<key>/centres`` and ``<key>/radii``)."""
+    return f"{grain}/{method}/{n}"
+
+
 def flat_faces(ns=FLAT_NS, seed: int = 0, only=None):
     """Fidelity rows of the cube and the 2:1:1 box (those named in ``only``, or both), skeleton
-    placement with and without refinement, at each N of ``ns``."""
-    rows = []
+    placement with and without refinement, at each N of ``ns``, and the clumps measured
+    (``{clump_key: (centres (n, 3), radii (n,))}``, lengths in the grain's units)."""
+    rows, clumps = [], {}
     for g in [g for g in flat_grains() if not only or g.name in only]:
         mask, h, origin = g.grid(64)
         for n in ns:
@@ -76,10 +82,26 @@ def flat_faces(ns=FLAT_NS, seed: int = 0, only=None):
                                       time.perf_counter() - t0, seed=seed)
                 row.update(n_requested=n, refined=bool(res["refined"]))
                 rows.append(row)
+                clumps[clump_key(g.name, row["method"], n)] = (res["centres"], res["radii"])
                 print(f"[clump-curves] {g.name} N={n} {row['method']}: volume error {row['volume_error']:.4f}, "
                       f"inertia error {row['inertia_error']:.4f}, IoU {row['iou']:.4f}, {row['seconds']:.1f} s",
                       file=sys.stderr, flush=True)
-    return rows
+    return rows, clumps
+
+
+def write_clumps(path, clumps) -> Path:
+    """Write ``{key: (centres, radii)}`` as one ``.npz`` (``<key>/centres``, ``<key>/radii``), atomically."""
+    import io
+    buf = io.BytesIO()
+    np.savez(buf, **{f"{k}/{part}": a for k, (c, r) in clumps.items() for part, a in (("centres", c), ("radii", r))})
+    return records.write_bytes(path, buf.getvalue())
+
+
+def read_clumps(path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """The clumps of a ``flat_faces_clumps.npz`` (:func:`write_clumps`)."""
+    with np.load(path) as z:
+        keys = sorted({k.rsplit("/", 1)[0] for k in z.files})
+        return {k: (z[f"{k}/centres"], z[f"{k}/radii"]) for k in keys}
 
 
 def read_flat_rows(paths) -> list[dict]:
@@ -190,7 +212,11 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     out = Path(a.out)
     if a.flat_faces:
-        rows = read_flat_rows(a.from_csv) if a.from_csv else flat_faces(tuple(a.ns), seed=a.seed, only=a.flat_grains)
+        if a.from_csv:
+            rows = read_flat_rows(a.from_csv)
+        else:
+            rows, clumps = flat_faces(tuple(a.ns), seed=a.seed, only=a.flat_grains)
+            write_clumps(out / "flat_faces_clumps.npz", clumps)
         records.write_csv(out / "flat_faces.csv", rows, ["grain", "method", "n_requested", *fidelity.COLUMNS[2:],
                                                          "refined"])
         records.write_figure(out / "fig_flat_faces.png", figure_flat_faces(rows), "scripts/clump-curves --flat-faces")
