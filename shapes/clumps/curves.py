@@ -66,19 +66,26 @@ def clump_key(grain: str, method: str, n: int) -> str:
     return f"{grain}/{method}/{n}"
 
 
-def flat_faces(ns=FLAT_NS, seed: int = 0, only=None):
+def method_name(refine: bool, flat_share: float = 0.0) -> str:
+    """``skeleton``, with ``+flat<share>`` under the flat-face rule and ``+refine`` when refined."""
+    return "skeleton" + (f"+flat{flat_share:g}" if flat_share else "") + ("+refine" if refine else "")
+
+
+def flat_faces(ns=FLAT_NS, seed: int = 0, only=None, flat_share: float = 0.0, refines=(False, True)):
     """Fidelity rows of the cube and the 2:1:1 box (those named in ``only``, or both), skeleton
-    placement with and without refinement, at each N of ``ns``, and the clumps measured
+    placement (under the flat-face rule when ``flat_share`` > 0, :class:`ClumpSettings`) without and
+    with refinement (``refines``), at each N of ``ns``, and the clumps measured
     (``{clump_key: (centres (n, 3), radii (n,))}``, lengths in the grain's units)."""
     rows, clumps = [], {}
     for g in [g for g in flat_grains() if not only or g.name in only]:
         mask, h, origin = g.grid(64)
         for n in ns:
-            for refine in (False, True):
+            for refine in refines:
                 t0 = time.perf_counter()
                 res = skeleton.skeleton_clump(mask, h, origin, g.volume, g.inertia,
-                                              ClumpSettings(n_spheres=n, refine=refine, seed=seed), g.name)
-                row = fidelity.report(g, res["centres"], res["radii"], "skeleton" + ("+refine" if refine else ""),
+                                              ClumpSettings(n_spheres=n, refine=refine, seed=seed,
+                                                            flat_share=flat_share), g.name)
+                row = fidelity.report(g, res["centres"], res["radii"], method_name(refine, flat_share),
                                       time.perf_counter() - t0, seed=seed)
                 row.update(n_requested=n, refined=bool(res["refined"]))
                 rows.append(row)
@@ -104,6 +111,30 @@ def read_clumps(path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         return {k: (z[f"{k}/centres"], z[f"{k}/radii"]) for k in keys}
 
 
+def region_rows(clumps, width: float = 0.1) -> list[dict]:
+    """Where each clump's error sits: per region of :func:`flat.error_by_region` (band ``width``
+    times the equivalent radius, on the grid of :func:`fidelity.iou`), the grain volume, missing and
+    extra volume and share of the symmetric difference, and the members whose sphere reaches the
+    region's planes (:func:`flat.members_by_region` within one generation voxel): count and median
+    radius over r_eq. ``clumps``: ``{clump_key: (centres, radii)}`` of the flat grains."""
+    from . import flat
+    grains = {g.name: g for g in flat_grains()}
+    rows = []
+    for key, (c, r) in clumps.items():
+        grain, method, n = key.split("/")
+        g = grains[grain]
+        mask, h, origin = g.grid(64)
+        planes = flat.detect_planes(mask, h, origin)
+        pts, inside, union, cell = fidelity.iou_grid(g, c, r)
+        members = flat.members_by_region(c, r, planes, h)
+        for k, row in enumerate(flat.error_by_region(pts, inside, union, planes, width * g.equivalent_radius,
+                                                     cell ** 3)):
+            rk = r[members == k] / g.equivalent_radius
+            rows.append({"grain": grain, "method": method, "n_spheres": int(n), "planes": len(planes), **row,
+                         "members": len(rk), "member_radius_median": float(np.median(rk)) if len(rk) else float("nan")})
+    return rows
+
+
 def read_flat_rows(paths) -> list[dict]:
     """Rows of flat_faces.csv files, numbers as numbers, in the measurement's order (grain as in
     :func:`flat_grains`, then N, unrefined before refined); a later file's row replaces an earlier
@@ -118,7 +149,7 @@ def read_flat_rows(paths) -> list[dict]:
                 merged[(r["grain"], r["method"], r["n_requested"])] = r
     order = {g.name: i for i, g in enumerate(flat_grains())}
     return sorted(merged.values(), key=lambda r: (order.get(r["grain"], len(order)), r["grain"], r["n_requested"],
-                                                  r["method"] != "skeleton"))
+                                                  r["method"].endswith("+refine"), r["method"]))
 
 
 def figure_flat_faces(rows):
@@ -209,13 +240,24 @@ def main(argv=None) -> int:
                     help="with --flat-faces: measure only these grains (default: both)")
     ap.add_argument("--from-csv", nargs="+", help="with --flat-faces: merge these flat_faces.csv files (parts run "
                                                   "side by side, or the committed table) instead of measuring")
+    ap.add_argument("--flat-share", type=float, default=0.0,
+                    help="with --flat-faces: the flat-face rule's share of members (ClumpSettings.flat_share)")
+    ap.add_argument("--no-refine", action="store_true", help="with --flat-faces: placement only")
+    ap.add_argument("--regions", nargs="+", metavar="NPZ",
+                    help="with --flat-faces: where the error of these flat_faces_clumps.npz sits -> flat_regions.csv")
     a = ap.parse_args(argv)
     out = Path(a.out)
+    if a.flat_faces and a.regions:
+        rows = [row for path in a.regions for row in region_rows(read_clumps(path))]
+        records.write_csv(out / "flat_regions.csv", rows, list(rows[0]))
+        records.write_json(out / "flat_regions_provenance.json", records.provenance(a.regions, vars(a)))
+        return 0
     if a.flat_faces:
         if a.from_csv:
             rows = read_flat_rows(a.from_csv)
         else:
-            rows, clumps = flat_faces(tuple(a.ns), seed=a.seed, only=a.flat_grains)
+            rows, clumps = flat_faces(tuple(a.ns), seed=a.seed, only=a.flat_grains, flat_share=a.flat_share,
+                                      refines=(False,) if a.no_refine else (False, True))
             write_clumps(out / "flat_faces_clumps.npz", clumps)
         records.write_csv(out / "flat_faces.csv", rows, ["grain", "method", "n_requested", *fidelity.COLUMNS[2:],
                                                          "refined"])

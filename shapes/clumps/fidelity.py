@@ -55,14 +55,20 @@ def _grid_points(lo, hi, n_long):
     return np.stack(np.meshgrid(*axes, indexing="ij"), -1), h, origin, tuple(shape)
 
 
-def iou(solid: Solid, centres: np.ndarray, radii: np.ndarray, n_long: int = 96) -> float:
-    """Intersection over union of grain and clump on a grid of ``n_long`` cells along the longer
-    side of their common bounding box (independent of the generation grid)."""
+def iou_grid(solid: Solid, centres: np.ndarray, radii: np.ndarray, n_long: int = 96):
+    """The grid on which :func:`iou` compares grain and clump: cell centres ``(P, 3)``, inside the
+    grain ``(P,)`` bool, inside the union ``(P,)`` bool, and the cell size h (grain units)."""
     lo = np.minimum(solid.vertices.min(0), (centres - radii[:, None]).min(0))
     hi = np.maximum(solid.vertices.max(0), (centres + radii[:, None]).max(0))
     pts, h, origin, shape = _grid_points(lo, hi, n_long)
-    a = solid.sample(h, origin, shape).ravel()
-    b = union_depth(pts.reshape(-1, 3), centres, radii) >= 0
+    pts = pts.reshape(-1, 3)
+    return pts, solid.sample(h, origin, shape).ravel(), union_depth(pts, centres, radii) >= 0, h
+
+
+def iou(solid: Solid, centres: np.ndarray, radii: np.ndarray, n_long: int = 96) -> float:
+    """Intersection over union of grain and clump on a grid of ``n_long`` cells along the longer
+    side of their common bounding box (independent of the generation grid)."""
+    _, a, b, _ = iou_grid(solid, centres, radii, n_long)
     return float(np.count_nonzero(a & b) / np.count_nonzero(a | b))
 
 

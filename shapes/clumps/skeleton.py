@@ -67,6 +67,15 @@ class ClumpSettings:
         Whether to refine the placed clump (3D only; :mod:`refine`).
     seed : int
         Seed of the refinement's sample points.
+    flat_share : float
+        Flat-face rule (3D; off at 0): on a grain with detected flat faces (:func:`flat.detect_planes`),
+        this share of the members is chosen, after the rest, from balls tangent to the faces from
+        inside (face lattices and edge rows, :func:`flat.tangent_candidates`) by newly covered volume.
+    flat_sagitta : float
+        The rule's lattice spacing: dimples between neighbouring tangent balls at most this
+        fraction of their radius (:func:`flat.lattice_spacing`).
+    flat_radii : tuple of float
+        The tangent balls' radii, in units of ``r_min`` (times the equivalent radius).
     """
 
     n_spheres: int | None = None
@@ -79,6 +88,9 @@ class ClumpSettings:
     max_spheres: int = 200
     refine: bool = True
     seed: int = 0
+    flat_share: float = 0.0
+    flat_sagitta: float = 0.2
+    flat_radii: tuple = (1.0, 1.5, 2.0)
 
     def as_dict(self):
         return asdict(self)
@@ -279,8 +291,8 @@ def skeleton_clump(mask: np.ndarray, h: float, origin: np.ndarray, ref_volume: f
     inside = inside[np.all(inside % 2 == 0, axis=1)] if len(inside) > 20_000 else inside  # stride 2: ranking only
     targets = origin + (inside + 0.5) * h
     cap = settings.n_spheres or settings.max_spheres
-    order = greedy_order(centres, radii, targets, settings.spacing, cap)
-    out = _size_and_inflate(centres[order], radii[order], mask, h, origin, ref_volume, ref_inertia, settings, name,
+    centres, radii = _ordered_members(centres, radii, targets, rho, mask, h, origin, settings, r_eq, cap)
+    out = _size_and_inflate(centres, radii, mask, h, origin, ref_volume, ref_inertia, settings, name,
                             r_eq, n_candidates=len(cand))
     out["refined"] = False
     if settings.refine and d == 3:
@@ -291,6 +303,28 @@ def skeleton_clump(mask: np.ndarray, h: float, origin: np.ndarray, ref_volume: f
         out.update(centres=res["centres"], radii=res["radii"], refined=res["refined"], grid_volume_error=kept[0],
                    grid_inertia_error=kept[1], grid_iou=1 - kept[2])
     return out
+
+
+def _ordered_members(centres, radii, targets, rho, mask, h, origin, settings, r_eq, cap):
+    """The greedy sequence of members, ``(n, d)`` centres and ``(n,)`` radii: skeleton candidates
+    alone, or, under the flat-face rule (``settings.flat_share`` > 0, a 3D grain with detected flat
+    faces), the first ``(1 - flat_share) cap`` from them and the rest from the faces' tangent balls,
+    by the volume the first left uncovered."""
+    planes = []
+    if settings.flat_share > 0 and mask.ndim == 3:
+        from . import flat
+        planes = flat.detect_planes(mask, h, origin)
+    if not planes:
+        order = greedy_order(centres, radii, targets, settings.spacing, cap)
+        return centres[order], radii[order]
+    n_core = max(1, int(round((1 - settings.flat_share) * cap)))
+    core = greedy_order(centres, radii, targets, settings.spacing, n_core)
+    c, r = centres[core], radii[core]
+    left = targets[union_depth(targets, c, r) < 0]
+    tc, tr = flat.tangent_candidates(planes, rho, h, origin, [f * settings.r_min * r_eq for f in settings.flat_radii],
+                                     settings.flat_sagitta)
+    shell = greedy_order(tc, tr, left, settings.spacing, cap - len(core)) if len(left) and len(tr) else []
+    return np.vstack([c, tc[shell]]), np.concatenate([r, tr[shell]])
 
 
 def _size_and_inflate(centres, radii, mask, h, origin, ref_volume, ref_inertia, settings, name, r_eq, **extra):
