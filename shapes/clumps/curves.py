@@ -8,11 +8,17 @@ contact count) and ``fig_clumps.png`` (silhouettes of grains with their clumps i
 Family (default): seeded angular synthetic grains, until the 3D synthesis stage supplies sand grains.
 
 ``scripts/clump-curves --flat-faces`` instead measures flat faces: the cube and a 2:1:1 box at
-10-200 members, with and without the refinement stage, beside the best published figure (IoU
-about 0.92 on a cube, reached only with 187 spheres, as cited in the project's issue on clump
-fidelity) -> ``flat_faces.csv``, ``fig_flat_faces.png``. ``--flat-grains`` measures one of the two
-(parts run side by side); ``--from-csv`` merges such parts, or redraws the figure from the
-committed table, without measuring.
+N = 10, 20, 50, 100, 150 and 200 members, with and without the refinement stage, beside the best
+published figure (IoU about 0.92 on a cube, reached only with 187 spheres, as cited in the
+project's issue on clump fidelity) -> ``flat_faces.csv``, ``fig_flat_faces.png`` and the measured
+clumps, ``flat_faces_clumps.npz``. Each row: volume error, principal-inertia error, IoU (and the
+rest of :data:`fidelity.COLUMNS`) and the seconds to make the clump. ``--flat-grains`` measures one
+of the two and ``--ns`` some N (parts run side by side, ``results/clumps/flat_faces_parts/``);
+``--from-csv`` merges such parts, or redraws the figure from the committed table, without
+measuring. ``--flat-share S`` measures the flat-face placement rule instead
+(:attr:`ClumpSettings.flat_share`, ``results/clumps/flat_face_rules/``), ``--no-refine`` placement
+alone; ``--regions NPZ...`` splits the error of saved clumps into interior, face, edge and corner
+regions (:func:`region_rows`) -> ``flat_regions.csv``.
 """
 from __future__ import annotations
 
@@ -162,10 +168,11 @@ def figure_flat_faces(rows):
     fig, axes = plt.subplots(len(grains), 3, figsize=(12, 3.3 * len(grains)), squeeze=False)
     for i, g in enumerate(grains):
         for ax, (k, label) in zip(axes[i], keys):
-            for meth, mk in (("skeleton", "o--"), ("skeleton+refine", "o-")):
+            for meth in dict.fromkeys(r["method"] for r in rows if r["grain"] == g):
                 sel = [r for r in rows if r["grain"] == g and r["method"] == meth]
-                ax.plot([r["n_spheres"] for r in sel], [r[k] if k != "one_minus_iou" else 1 - r["iou"] for r in sel],
-                        mk, label=meth)
+                mk = ("s" if "+flat" in meth else "o") + ("-" if meth.endswith("+refine") else "--")
+                ax.plot([r["n_spheres"] for r in sel],
+                        [max(r[k] if k != "one_minus_iou" else 1 - r["iou"], 1e-7) for r in sel], mk, label=meth)
             if g == "cube" and k == "one_minus_iou":
                 ax.plot([CUBE_PUBLISHED[0]], [1 - CUBE_PUBLISHED[1]], "k*", ms=10, label="best published (N = 187)")
             ax.set_xscale("log")
