@@ -91,7 +91,7 @@ def servo_guard(stresses: dict, goal: float, limit: float | None = None) -> str 
     for name, value in stresses.items():
         err = abs(value / goal - 1) if math.isfinite(value) else math.inf
         if err > limit:
-            return (f"{name} = {value:.4g} Pa is {err:.1%} off its goal {goal:.4g} Pa, beyond the limit servo = {limit:g} "
+            return (f"{name} = {value:.4g} Pa is {err:.1%} off its goal {goal:.4g} Pa: the error exceeds the limit servo = {limit:g} "
                     "(the boundary no longer holds the test's stress: a contact stiffness too high for the strain "
                     "rate, or a wall that left the sample)")
     return None
