@@ -120,7 +120,7 @@ def snapshot_row(d: dict, dim: int, mu: float, member: dict | None = None, cs: d
     row.update({f"a_{k}": a[f"a_{k}_signed"] for k in "cntl"})
     row["sigma_major_deg"] = principal_direction_deg(sigma, dim)
     row.update(pred)
-    row.update(contacts.coordination(cs, d["particle_id"], dim))
+    row.update(contacts.coordination(cs, d["particle_id"], dim, frictional=mu > 0))
     s = contacts.strong(cs)
     _, q_strong = _pq(stress.love_weber(f[s], cs["branch"][s], float(d["volume"])), dim)
     mob = contacts.mobilisation(cs, mu)

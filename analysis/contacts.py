@@ -113,10 +113,13 @@ def contacts_per_particle(cs: dict, particle_ids: np.ndarray) -> np.ndarray:
     return np.bincount(_pair_index(cs, particle_ids).ravel(), minlength=len(particle_ids))
 
 
-def rattlers(cs: dict, particle_ids: np.ndarray, dim: int) -> np.ndarray:
-    """Boolean (P,): particles with fewer than dim + 1 load-bearing partners, removed iteratively
-    (removing one can make its neighbours rattlers): the complement of the (dim + 1)-core of the
-    contact graph, peeled front by front.
+def rattlers(cs: dict, particle_ids: np.ndarray, dim: int, frictional: bool = False) -> np.ndarray:
+    """Boolean (P,): particles with too few load-bearing partners to be in equilibrium, removed
+    iteratively (removing one can make its neighbours rattlers): the complement of the k-core of the
+    contact graph, peeled front by front. k = dim + 1 without friction (the normal forces alone must
+    balance); k = 2 with friction, where two contacts whose forces lie inside their friction cones
+    can hold a particle (one contact never can). The frictionless rule on a frictional 2D packing at
+    z of about 3 peels it whole: every particle of a 150-disc run at mu = 0.5 came out a rattler.
 
     Parameters
     ----------
@@ -126,6 +129,8 @@ def rattlers(cs: dict, particle_ids: np.ndarray, dim: int) -> np.ndarray:
         Sorted particle ids.
     dim : int
         2 or 3.
+    frictional : bool
+        Whether the contacts have friction (mu > 0).
 
     Returns
     -------
@@ -137,19 +142,20 @@ def rattlers(cs: dict, particle_ids: np.ndarray, dim: int) -> np.ndarray:
     adj = coo_matrix((np.ones(2 * len(a)), (np.r_[a[:, 0], a[:, 1]], np.r_[a[:, 1], a[:, 0]])), shape=(n, n)).tocsr()
     indptr, indices = adj.indptr, adj.indices
     count = np.diff(indptr)
+    k = 2 if frictional else dim + 1
     out = np.zeros(n, bool)
-    new = np.flatnonzero(count < dim + 1)
+    new = np.flatnonzero(count < k)
     while new.size:
         out[new] = True
         starts, lens = indptr[new], indptr[new + 1] - indptr[new]
         nb = indices[np.repeat(starts - np.cumsum(np.r_[0, lens[:-1]]), lens) + np.arange(lens.sum())]
         np.subtract.at(count, nb, 1)
         cand = np.unique(nb)
-        new = cand[(count[cand] < dim + 1) & ~out[cand]]
+        new = cand[(count[cand] < k) & ~out[cand]]
     return out
 
 
-def coordination(cs: dict, particle_ids: np.ndarray, dim: int) -> dict:
+def coordination(cs: dict, particle_ids: np.ndarray, dim: int, frictional: bool = False) -> dict:
     """Coordination numbers: ``z`` = 2 C / P (distinct pairs), ``z_no_rattlers`` (rattlers and their
     contacts removed), ``z_mechanical`` = (2 C - P1) / (P - P0 - P1) (Thornton 2000; P0, P1 particles
     with 0 or 1 partner), ``rattler_fraction``.
@@ -162,6 +168,8 @@ def coordination(cs: dict, particle_ids: np.ndarray, dim: int) -> dict:
         Sorted particle ids.
     dim : int
         2 or 3.
+    frictional : bool
+        Whether the contacts have friction (the rattler rule of :func:`rattlers`).
 
     Returns
     -------
@@ -171,7 +179,7 @@ def coordination(cs: dict, particle_ids: np.ndarray, dim: int) -> dict:
     a = _pair_index(cs, particle_ids)
     n_per = np.bincount(a.ravel(), minlength=len(particle_ids))
     c, p = len(a), len(particle_ids)
-    r = rattlers(cs, particle_ids, dim)
+    r = rattlers(cs, particle_ids, dim, frictional)
     keep = ~r[a[:, 0]] & ~r[a[:, 1]]
     p0, p1 = int(np.sum(n_per == 0)), int(np.sum(n_per == 1))
     return {"z": 2 * c / p, "z_no_rattlers": 2 * keep.sum() / max(1, p - r.sum()),

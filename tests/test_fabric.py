@@ -112,8 +112,13 @@ def test_coordination_rattlers_and_chains_of_a_constructed_network():
     ids = np.arange(8)
     z = contacts.coordination(cs, ids, dim=2)
     assert z["z"] == pytest.approx(12 / 8)
-    # every particle has fewer than 3 partners: all are rattlers in 2D
+    # every particle has fewer than 3 partners: all are rattlers in 2D without friction
     assert z["rattler_fraction"] == 1.0
+    # with friction two partners can hold a particle: the chain peels from its ends (0, 3, then 1, 2),
+    # 7 is alone, the triangle stays
+    zf = contacts.coordination(cs, ids, dim=2, frictional=True)
+    assert zf["rattler_fraction"] == 5 / 8 and zf["z_no_rattlers"] == pytest.approx(6 / 3)
+    assert contacts.rattlers(cs, ids, dim=2, frictional=True).tolist() == [True] * 4 + [False] * 3 + [True]
     assert z["z_mechanical"] == pytest.approx((12 - 2) / (8 - 1 - 2))
     ch = contacts.force_chains(cs)
     assert ch["n_chains"] == 1 and ch["max_particles"] == 4 and ch["particle_fraction"] == 1.0
