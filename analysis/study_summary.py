@@ -2,12 +2,16 @@
 
 Writes ``DIR/summary.csv`` and ``summary.md`` (status, peak and critical-state friction angles,
 the critical state's window or, when it was not reached, the end window's angle, dilation angle, strains where they were taken, servo error, porosity, overlaps, particles) with
-``DIR/provenance.json``. Reads only the run folders (never YADE). The curves are a figure script
+``DIR/provenance.json``; ``summary.csv`` also carries the micro-data of each analysed run
+(``analysis.json`` of ``scripts/analyze``, :data:`MICRO`) at the peak snapshot and over the critical
+window, or the end window when the critical state was not reached (``late_window`` says which).
+Reads only the run folders (never YADE). The curves are a figure script
 (``analysis/fig_curves.py``).
 """
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 from pathlib import Path
@@ -19,6 +23,26 @@ from . import runs
 COLUMNS = ["run", "scene", "shape", "confining_stress_pa", "seed", "status", "peak_friction_deg", "peak_at", "critical_friction_deg", "critical_reached",
            "critical_window", "end_friction_deg", "end_window", "x_end", "dilation_deg", "servo_max_error", "porosity0", "mean_overlap_over_d50",
            "inertial_number_max", "n_particles"]
+
+
+#: Micro-data of the summary (analysis.json): geometric and mechanical coordination, rattlers,
+#: sliding contacts, mean mobilisation |f_t| / (mu f_n), strong-network share of the contacts.
+MICRO = ("z", "z_mechanical", "z_no_rattlers", "rattler_fraction", "sliding_fraction", "mean_mobilisation",
+         "strong_fraction")
+MICRO_COLUMNS = ["late_window", *(f"{k}_{w}" for w in ("peak", "late") for k in MICRO)]
+
+
+def micro(folder: Path) -> dict:
+    """The :data:`MICRO_COLUMNS` of an analysed run folder (empty strings when it has no
+    ``analysis.json``): at the peak snapshot, and ``late`` over the critical or end window."""
+    f = folder / "analysis.json"
+    if not f.is_file():
+        return {k: "" for k in MICRO_COLUMNS}
+    a = json.loads(f.read_text())
+    where = a.get("window_kind", "end")
+    late = a.get(f"at_{where}", {})
+    return {"late_window": where, **{f"{k}_peak": a.get("at_peak", {}).get(k, "") for k in MICRO},
+            **{f"{k}_late": late.get(k, "") for k in MICRO}}
 
 
 def rows(table: list[dict]) -> list[dict]:
@@ -61,7 +85,8 @@ def main(argv=None) -> int:
         records.report_failures(out / "failures.csv", failures, "summarise-runs")
         print(f"summarise-runs: no run could be summarised; {out / 'summary.csv'} left as it was", file=sys.stderr)
         return 2
-    records.write_csv(out / "summary.csv", body, COLUMNS)
+    records.write_csv(out / "summary.csv", [{**r, **micro(Path(a.table_dir) / r["run"])} for r in body],
+                      COLUMNS + MICRO_COLUMNS)
     fmt = lambda v: f"{v:.3g}" if isinstance(v, float) and math.isfinite(v) else str(v)  # noqa: E731
     md = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
     md += ["| " + " | ".join(fmt(r[k]) for k in COLUMNS) + " |" for r in body]

@@ -29,6 +29,22 @@ def test_summary_table_of_two_runs(tmp_path):
     assert (rows[0]["scene"], rows[0]["shape"], float(rows[0]["confining_stress_pa"]), rows[0]["seed"]) == \
         ("biaxial", "seed2_rhombus", 1e5, "3")
     assert "<outside>/a/summary.json" in " ".join(json.loads((tmp_path / "out" / "provenance.json").read_text())["inputs"])
+    assert rows[0]["z_peak"] == "" and rows[0]["late_window"] == ""  # not analysed: no micro-data
+
+
+def test_the_summary_carries_the_micro_data_at_peak_and_over_the_critical_or_end_window(tmp_path):
+    fake_run(tmp_path / "t" / "a", 21.5)
+    fake_run(tmp_path / "t" / "b", 30.0)
+    micro = lambda z: {k: z + j / 10 for j, k in enumerate(study_summary.MICRO)}  # noqa: E731
+    records.write_json(tmp_path / "t" / "a" / "analysis.json", {"window_kind": "critical", "at_peak": micro(3.0),
+                                                               "at_critical": micro(4.0)})
+    records.write_json(tmp_path / "t" / "b" / "analysis.json", {"window_kind": "end", "at_peak": micro(5.0),
+                                                               "at_end": micro(6.0)})
+    assert study_summary.main([str(tmp_path / "t"), "--out", str(tmp_path / "out")]) == 0
+    rows = {r["run"]: r for r in csv.DictReader(open(tmp_path / "out" / "summary.csv"))}
+    assert rows["a"]["late_window"] == "critical" and rows["b"]["late_window"] == "end"
+    assert float(rows["a"]["z_peak"]) == 3.0 and float(rows["a"]["rattler_fraction_late"]) == pytest.approx(4.3)
+    assert float(rows["b"]["strong_fraction_peak"]) == pytest.approx(5.6) and float(rows["b"]["z_late"]) == 6.0
 
 
 def test_an_unfinished_run_is_named(tmp_path):
