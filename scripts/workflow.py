@@ -66,14 +66,15 @@ class Step:
 
 
 def study(table: str, scene: str, inputs: list[str], estimate: float) -> list[Step]:
-    """A study's runs (one yade-batch table: steps ``<table>_runs``) and its analysis (summary,
-    snapshots, and the figures that declare the scene: ``<table>_analysis``)."""
+    """A study's runs (one yade-batch table: steps ``<table>_runs``) and its analysis (the snapshots
+    and the figures that declare the scene, then the summary with their micro-data:
+    ``<table>_analysis``)."""
     runs, out = f"{{runs}}/{table}", f"results/studies/{table}"
     tab = f"yade_cases/tables/{table}.table"
     return [Step(f"{table}_runs", [["scripts/batch", tab, f"yade_cases/{scene}"]], [tab, *inputs], [],
                  [runs], estimate, watch=(runs, tab)),
-            Step(f"{table}_analysis", [["scripts/summarise-runs", runs, "--out", out],
-                                      ["scripts/figures", runs, "--out", out, "--scene", Path(scene).stem]],
+            Step(f"{table}_analysis", [["scripts/figures", runs, "--out", out, "--scene", Path(scene).stem],
+                                      ["scripts/summarise-runs", runs, "--out", out]],  # after the snapshot analysis
                  [runs], [], [out], 15, clean=False)]
 
 

@@ -44,8 +44,8 @@ def test_the_readme_table_is_the_registrys():
 
 def test_the_workflow_asks_for_the_scenes_figures_and_depends_on_every_figure_module():
     steps = {s.name: s for s in wf.steps(False)}
-    assert steps["seed2_quick_analysis"].commands[1][-2:] == ["--scene", "biaxial"]
-    assert steps["seed1_quick_analysis"].commands[1][-2:] == ["--scene", "direct_shear"]
+    assert steps["seed2_quick_analysis"].commands[0][-2:] == ["--scene", "biaxial"]
+    assert steps["seed1_quick_analysis"].commands[0][-2:] == ["--scene", "direct_shear"]
     code = wf.step_code(steps["seed1_quick_analysis"])
     assert {f"analysis/fig_{n}.py" for n in figures.figure_scenes()} <= set(code)
 
