@@ -218,7 +218,7 @@ def trim_volume(centres, radii, ref_volume, r_min, cap, seed=0, rel_tol=1e-3) ->
 
 def refine(centres: np.ndarray, radii: np.ndarray, mask: np.ndarray, h: float, origin: np.ndarray,
            ref_volume: float, ref_inertia: np.ndarray, r_min: float, max_protrusion: float, seed: int = 0,
-           budget: int | None = None, max_iter: int = 40) -> dict[str, object]:
+           budget: int | None = None, max_iter: int = 40, moments: float = 50.0) -> dict[str, object]:
     """Refine a 3D clump (see the module docstring).
 
     Parameters
@@ -231,6 +231,7 @@ def refine(centres: np.ndarray, radii: np.ndarray, mask: np.ndarray, h: float, o
     seed : int, seeds the sample points.
     budget : int, sample points (about; default :func:`default_budget` of n); max_iter : L-BFGS-B
         iterations per stage.
+    moments : float, weight of the volume and moment terms of the objective (:class:`Problem`).
 
     Returns
     -------
@@ -251,7 +252,7 @@ def refine(centres: np.ndarray, radii: np.ndarray, mask: np.ndarray, h: float, o
     second = np.trace(ref_inertia) / 2 * np.eye(d) - ref_inertia
     scale = (3 * ref_volume / (4 * np.pi)) ** (1 / 3)
     pb = Problem(c0, scale, points, target, weights, _Field(signed_distance(m, h), h, o), max_protrusion,
-                 centroid, ref_volume, second)
+                 centroid, ref_volume, second, moments)
     lo, hi = (o - c0) / scale, (o + np.array(m.shape) * h - c0) / scale
     bounds = [(lo[i, k], hi[i, k]) for i in range(n) for k in range(d)] + [(r_min / scale, None)] * n
     x = np.concatenate([np.zeros(n * d), r0 / scale])
