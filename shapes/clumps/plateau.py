@@ -23,7 +23,7 @@ from . import fidelity, refine, skeleton, solids, sphere_union
 from .skeleton import ClumpSettings
 
 #: variant name -> (resolution, protrusion over d_eq, budget factor, moments weight, max_iter, r_min over r_eq, refine)
-DEFAULT = dict(resolution=64, protrusion=0.05, budget=1.0, moments=50.0, max_iter=40, r_min=0.1, refine=True)
+DEFAULT = dict(resolution=64, protrusion=0.05, budget=1.0, moments=50.0, max_iter=40, r_min=0.1, refine=True, blur=0.0)
 VARIANTS = {
     "placement only": dict(refine=False),
     "default": {},
@@ -36,6 +36,13 @@ VARIANTS = {
     "moments 0": dict(moments=0.0),
     "max_iter 160": dict(max_iter=160),
     "r_min 0.402": dict(r_min=0.402),
+    "sub-voxel surface": dict(blur=1.0),
+    "sub-voxel surface, grid 96": dict(blur=1.0, resolution=96),
+    "sub-voxel surface, moments 5": dict(blur=1.0, moments=5.0),
+    "budget x16": dict(budget=16.0),
+    "budget x4, sub-voxel surface": dict(budget=4.0, blur=1.0),
+    "budget x4, sub-voxel surface, moments 5": dict(budget=4.0, blur=1.0, moments=5.0),
+    "budget x16, sub-voxel surface": dict(budget=16.0, blur=1.0),
 }
 COLUMNS = ["variant", "n", "volume_error", "inertia_error", "iou", "grid_iou", "refined", "at_r_min", "at_cap",
            "rmin_over_req", "seconds", *DEFAULT]
@@ -56,7 +63,7 @@ def measure(name: str, n: int, seed: int = 0) -> dict:
     if p["refine"]:
         res = refine.refine(c, r, mask, h, o, s.volume, s.inertia, p["r_min"] * req, cap_len, seed,
                             budget=int(p["budget"] * refine.default_budget(n)), max_iter=p["max_iter"],
-                            moments=p["moments"])
+                            moments=p["moments"], blur=p["blur"])
         c, r, kept = res["centres"], res["radii"], res["refined"]
         grid_iou = 1 - (res["scores_refined"] if kept else res["scores_start"])[2]
     sec = time.perf_counter() - t0
@@ -99,9 +106,10 @@ def main(argv=None) -> int:
         import csv
         with open(out / "ellipsoid_plateau.csv", newline="") as f:
             for r in csv.DictReader(f):
-                rows.append({k: (v if k == "variant" else v == "True" if k in ("refined",) and v in ("True", "False")
-                                 else float(v)) for k, v in r.items()})
+                rows.append({k: (v if k == "variant" else v == "True" if k in ("refined", "refine") else float(v))
+                             for k, v in r.items() if v != ""})
                 rows[-1]["n"] = int(rows[-1]["n"])
+                rows[-1] = {**DEFAULT, **rows[-1]}
     for name in a.variants:
         for n in a.ns:
             row = measure(name, n, a.seed)

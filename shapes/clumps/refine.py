@@ -60,13 +60,23 @@ def signed_distance(mask: np.ndarray, h: float) -> np.ndarray:
     return np.where(mask, inside, -outside)
 
 
-def sample_points(mask: np.ndarray, h: float, origin: np.ndarray, band: float, budget: int, seed: int):
+def smooth_indicator(mask: np.ndarray, h: float, origin: np.ndarray, blur: float) -> "_Field":
+    """The grain's indicator blurred by a Gaussian of ``blur`` voxels and interpolated trilinearly:
+    its 0.5 level set is a sub-voxel estimate of the surface, smoother than the voxels' staircase
+    (on the 2:1:1 ellipsoid at 64 voxels: IoU 0.988 with the true shape at ``blur`` = 1, against
+    0.964 for the voxels themselves; results/clumps/ellipsoid_plateau.md)."""
+    return _Field(ndimage.gaussian_filter(mask.astype(float), blur), h, origin)
+
+
+def sample_points(mask: np.ndarray, h: float, origin: np.ndarray, band: float, budget: int, seed: int,
+                  blur: float = 0.0):
     """Jittered sample points, their grain indicator and weights (volume each point stands for).
 
     Voxels within ``band`` of the surface (signed distance in ``[-band, band]``) get three
     quarters of ``budget``, deeper inside ones the rest (each set kept whole when it fits);
-    farther outside ones are dropped (no member may reach them). Returns ``points (P, d)``,
-    ``inside (P,)`` bool, ``weights (P,)``.
+    farther outside ones are dropped (no member may reach them). The indicator is the voxel's
+    (``blur`` = 0) or, when ``blur`` > 0, whether the point lies inside the sub-voxel surface of
+    :func:`smooth_indicator`. Returns ``points (P, d)``, ``inside (P,)`` bool, ``weights (P,)``.
     """
     rng = np.random.default_rng(seed)
     sd = signed_distance(mask, h)
@@ -77,7 +87,8 @@ def sample_points(mask: np.ndarray, h: float, origin: np.ndarray, band: float, b
     idx = np.argwhere(rng.random(mask.shape) < rate)
     weights = h ** mask.ndim / rate[tuple(idx.T)]
     points = origin + (idx + rng.random(idx.shape)) * h
-    return points, mask[tuple(idx.T)], weights
+    inside = mask[tuple(idx.T)] if blur <= 0 else smooth_indicator(mask, h, origin, blur)._at(points) > 0.5
+    return points, inside, weights
 
 
 class _Field:
@@ -180,14 +191,21 @@ def objective(x: np.ndarray, pb: Problem, eps: float):
     return loss, np.concatenate([grad_c.ravel(), grad_r]) * pb.scale
 
 
-def scores(centres, radii, mask, h, origin, ref_volume, ref_principal, seed=0) -> np.ndarray:
+def scores(centres, radii, mask, h, origin, ref_volume, ref_principal, seed=0, blur: float = 0.0) -> np.ndarray:
     """Volume error, principal-inertia error (exact union, relative standard error 1e-3) and
-    1 - IoU with the grid, ``(3,)``."""
+    1 - IoU, ``(3,)``: with the grid's voxels (``blur`` = 0), or, when ``blur`` > 0, with the
+    sub-voxel surface of :func:`smooth_indicator` at the centres of a grid twice as fine."""
     mass = sphere_union.mass_properties(centres, radii, rel_tol=1e-3, seed=seed)
     w = np.sort(np.linalg.eigvalsh(mass["inertia"]))
-    pts = origin + (np.argwhere(np.ones_like(mask)) + 0.5) * h
+    if blur > 0:
+        m2 = np.pad(mask, 2)
+        o2 = np.asarray(origin, float) - 2 * h
+        pts = o2 + (np.argwhere(np.ones(tuple(2 * k for k in m2.shape), bool)) + 0.5) * (h / 2)
+        m = smooth_indicator(m2, h, o2, blur)._at(pts) > 0.5
+    else:
+        pts = origin + (np.argwhere(np.ones_like(mask)) + 0.5) * h
+        m = mask.ravel()
     inside = sphere_union.coverage_count(pts, centres, radii) > 0
-    m = mask.ravel()
     iou = np.count_nonzero(inside & m) / np.count_nonzero(inside | m)
     return np.array([abs(mass["volume"] - ref_volume) / ref_volume,
                      float(np.max(np.abs(w - ref_principal) / ref_principal)), 1 - iou])
@@ -218,7 +236,8 @@ def trim_volume(centres, radii, ref_volume, r_min, cap, seed=0, rel_tol=1e-3) ->
 
 def refine(centres: np.ndarray, radii: np.ndarray, mask: np.ndarray, h: float, origin: np.ndarray,
            ref_volume: float, ref_inertia: np.ndarray, r_min: float, max_protrusion: float, seed: int = 0,
-           budget: int | None = None, max_iter: int = 40, moments: float = 50.0) -> dict[str, object]:
+           budget: int | None = None, max_iter: int = 40, moments: float = 50.0,
+           blur: float = 0.0) -> dict[str, object]:
     """Refine a 3D clump (see the module docstring).
 
     Parameters
@@ -232,6 +251,8 @@ def refine(centres: np.ndarray, radii: np.ndarray, mask: np.ndarray, h: float, o
     budget : int, sample points (about; default :func:`default_budget` of n); max_iter : L-BFGS-B
         iterations per stage.
     moments : float, weight of the volume and moment terms of the objective (:class:`Problem`).
+    blur : float, voxels: 0 fits (and scores) the grid's voxels; > 0 the sub-voxel surface of
+        :func:`smooth_indicator` (:func:`sample_points`, :func:`scores`).
 
     Returns
     -------
@@ -241,12 +262,12 @@ def refine(centres: np.ndarray, radii: np.ndarray, mask: np.ndarray, h: float, o
     c0, r0 = np.asarray(centres, float), np.asarray(radii, float)
     n, d = c0.shape
     ref_principal = np.sort(np.linalg.eigvalsh(ref_inertia))
-    start = scores(c0, r0, mask, h, origin, ref_volume, ref_principal, seed)
+    start = scores(c0, r0, mask, h, origin, ref_volume, ref_principal, seed, blur)
     pad = int(np.ceil((max_protrusion + 4 * h) / h)) + 2
     m = np.pad(mask, pad)
     o = np.asarray(origin, float) - pad * h
     budget = default_budget(n) if budget is None else budget
-    points, target, weights = sample_points(m, h, o, max_protrusion + 2 * h, budget, seed)
+    points, target, weights = sample_points(m, h, o, max_protrusion + 2 * h, budget, seed, blur)
     cells = o + (np.argwhere(m) + 0.5) * h
     centroid = cells.mean(0)
     second = np.trace(ref_inertia) / 2 * np.eye(d) - ref_inertia
@@ -266,7 +287,7 @@ def refine(centres: np.ndarray, radii: np.ndarray, mask: np.ndarray, h: float, o
     c[bad], r[bad] = c0[bad], r0[bad]
     cap[bad] = np.inf
     r = trim_volume(c, r, ref_volume, r_min, cap, seed)
-    end = scores(c, r, mask, h, origin, ref_volume, ref_principal, seed)
+    end = scores(c, r, mask, h, origin, ref_volume, ref_principal, seed, blur)
     kept = accept(start, end)
     return {"centres": c if kept else c0, "radii": r if kept else r0, "refined": kept,
             "scores_start": start, "scores_refined": end}
