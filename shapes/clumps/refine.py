@@ -52,6 +52,15 @@ def default_budget(n: int) -> int:
     return max(BUDGET_MIN, BUDGET_PER_MEMBER * n)
 
 
+def whole_band_budget(mask: np.ndarray, h: float, band: float, n: int) -> int:
+    """The budget at which :func:`sample_points` takes every voxel of the band around the surface
+    (three quarters of it), and at least :func:`default_budget`. On the 2:1:1 ellipsoid at 64
+    voxels, the 30 000 points of the fixed budget sampled half the band, and that sampling noise cost
+    0.005 of IoU at N = 20 and 50 (results/clumps/ellipsoid_plateau.md)."""
+    near = int(np.count_nonzero(np.abs(signed_distance(mask, h)) <= band))
+    return max(default_budget(n), int(np.ceil(near / 0.75)))
+
+
 def signed_distance(mask: np.ndarray, h: float) -> np.ndarray:
     """Signed distance of voxel centres to the grain's surface, ``> 0`` inside (physical units;
     the boundary taken half a voxel beyond the last inside centre, as in :mod:`skeleton`)."""
@@ -248,7 +257,7 @@ def refine(centres: np.ndarray, radii: np.ndarray, mask: np.ndarray, h: float, o
     r_min : float, smallest radius allowed (physical).
     max_protrusion : float, largest reach of a member beyond the grain (physical).
     seed : int, seeds the sample points.
-    budget : int, sample points (about; default :func:`default_budget` of n); max_iter : L-BFGS-B
+    budget : int, sample points (about; default :func:`whole_band_budget`); max_iter : L-BFGS-B
         iterations per stage.
     moments : float, weight of the volume and moment terms of the objective (:class:`Problem`).
     blur : float, voxels: 0 fits (and scores) the grid's voxels; > 0 the sub-voxel surface of
@@ -266,8 +275,9 @@ def refine(centres: np.ndarray, radii: np.ndarray, mask: np.ndarray, h: float, o
     pad = int(np.ceil((max_protrusion + 4 * h) / h)) + 2
     m = np.pad(mask, pad)
     o = np.asarray(origin, float) - pad * h
-    budget = default_budget(n) if budget is None else budget
-    points, target, weights = sample_points(m, h, o, max_protrusion + 2 * h, budget, seed, blur)
+    band = max_protrusion + 2 * h
+    budget = whole_band_budget(m, h, band, n) if budget is None else budget
+    points, target, weights = sample_points(m, h, o, band, budget, seed, blur)
     cells = o + (np.argwhere(m) + 0.5) * h
     centroid = cells.mean(0)
     second = np.trace(ref_inertia) / 2 * np.eye(d) - ref_inertia
