@@ -11,6 +11,13 @@ minimise the volume of the symmetric difference between the union and the grain,
   (quadratic penalty during the search, then each radius clipped to it exactly);
 - the given N.
 
+Grain. The grain is the generation grid's indicator blurred by a Gaussian of one voxel, its 0.5
+level set interpolated trilinearly (:func:`smooth_indicator`): a sub-voxel surface, which the
+sample points' labels and the IoU of :func:`scores` both use (``blur=0``: the voxels themselves).
+On the 2:1:1 ellipsoid this and the whole surface band in the sample (:func:`whole_band_budget`)
+raised the IoU from 0.982 / 0.981 to 0.989 / 0.988 at N = 20 / 50
+(results/clumps/ellipsoid_plateau.md).
+
 Objective. The union is the set where the union depth ``phi(x) = max_i (r_i - |x - c_i|)`` is
 positive; its indicator is smoothed to ``U = sigmoid(phi / eps)``, and the symmetric difference is
 ``int G (1 - U) + (1 - G) U`` over sample points (``G``: the grain's voxel indicator). The points
@@ -246,7 +253,7 @@ def trim_volume(centres, radii, ref_volume, r_min, cap, seed=0, rel_tol=1e-3) ->
 def refine(centres: np.ndarray, radii: np.ndarray, mask: np.ndarray, h: float, origin: np.ndarray,
            ref_volume: float, ref_inertia: np.ndarray, r_min: float, max_protrusion: float, seed: int = 0,
            budget: int | None = None, max_iter: int = 40, moments: float = 50.0,
-           blur: float = 0.0) -> dict[str, object]:
+           blur: float = 1.0) -> dict[str, object]:
     """Refine a 3D clump (see the module docstring).
 
     Parameters
@@ -260,8 +267,8 @@ def refine(centres: np.ndarray, radii: np.ndarray, mask: np.ndarray, h: float, o
     budget : int, sample points (about; default :func:`whole_band_budget`); max_iter : L-BFGS-B
         iterations per stage.
     moments : float, weight of the volume and moment terms of the objective (:class:`Problem`).
-    blur : float, voxels: 0 fits (and scores) the grid's voxels; > 0 the sub-voxel surface of
-        :func:`smooth_indicator` (:func:`sample_points`, :func:`scores`).
+    blur : float, voxels: 0 fits (and scores) the grid's voxels; > 0 (default 1) the sub-voxel
+        surface of :func:`smooth_indicator` (:func:`sample_points`, :func:`scores`).
 
     Returns
     -------
