@@ -131,7 +131,9 @@ def main(argv=None) -> int:
              "comparison's settings (64 voxels along the longest side, protrusion 0.05 d_eq, r_min 0.1 r_eq, "
              "default sample budget, moment weight 50, 40 L-BFGS-B iterations per smoothing stage), seed "
              f"{a.seed}. IoU as `shapes/clumps/fidelity.py` measures it (96 cells, against the true ellipsoid); "
-             "volume and inertia errors of the exact union.", "", *table(rows), ""]) + "\n")
+             "volume and inertia errors of the exact union. The surface estimates' own ceiling (IoU with the true "
+             "ellipsoid on an independent 157-cell grid, one-off check): the 64-voxel mask 0.964, its blurred "
+             "(1 voxel) 0.5 level set 0.988; at 96 voxels 0.974 and 0.993.", "", *table(rows), ""]) + "\n")
         records.write_json(out / "ellipsoid_plateau_provenance.json",
                            records.provenance([], {"ns": a.ns, "variants": a.variants, "seed": a.seed,
                                                    "grains": a.grains, "default": DEFAULT,
