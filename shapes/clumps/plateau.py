@@ -22,7 +22,7 @@ from .. import records
 from . import fidelity, refine, skeleton, solids, sphere_union
 from .skeleton import ClumpSettings
 
-#: The former defaults. budget: a factor of :func:`refine.default_budget` (30 000 points up to N = 50), or 0 for
+#: The defaults of :func:`refine.refine`. budget: a factor of :func:`refine.default_budget` (30 000 points up to N = 50), or 0 for
 #: :func:`refine.whole_band_budget`; blur: voxels (0: the voxels themselves are fitted, see :func:`refine.refine`).
 DEFAULT = dict(resolution=64, protrusion=0.05, budget=1.0, moments=50.0, max_iter=40, r_min=0.1, refine=True, blur=0.0)
 VARIANTS = {
@@ -68,7 +68,7 @@ def measure(name: str, n: int, seed: int = 0, grain: str = "ellipsoid_2_1_1") ->
     cap_len = p["protrusion"] * 2 * req
     if p["refine"]:
         res = refine.refine(c, r, mask, h, o, s.volume, s.inertia, p["r_min"] * req, cap_len, seed,
-                            budget=int(p["budget"] * refine.default_budget(n)) if p["budget"] else None, max_iter=p["max_iter"],
+                            budget=int(p["budget"] * refine.default_budget(n)) if p["budget"] else "band", max_iter=p["max_iter"],
                             moments=p["moments"], blur=p["blur"])
         c, r, kept = res["centres"], res["radii"], res["refined"]
         grid_iou = 1 - (res["scores_refined"] if kept else res["scores_start"])[2]

@@ -11,12 +11,12 @@ minimise the volume of the symmetric difference between the union and the grain,
   (quadratic penalty during the search, then each radius clipped to it exactly);
 - the given N.
 
-Grain. The grain is the generation grid's indicator blurred by a Gaussian of one voxel, its 0.5
-level set interpolated trilinearly (:func:`smooth_indicator`): a sub-voxel surface, which the
-sample points' labels and the IoU of :func:`scores` both use (``blur=0``: the voxels themselves).
-On the 2:1:1 ellipsoid this and the whole surface band in the sample (:func:`whole_band_budget`)
-raised the IoU from 0.982 / 0.981 to 0.989 / 0.988 at N = 20 / 50
-(results/clumps/ellipsoid_plateau.md).
+Grain. By default the generation grid's voxels. Optionally (``blur`` > 0) the indicator blurred by
+a Gaussian of ``blur`` voxels, its 0.5 level set interpolated trilinearly (:func:`smooth_indicator`):
+a sub-voxel surface, which the sample points' labels and the IoU of :func:`scores` then both use.
+On the 2:1:1 ellipsoid this (``blur=1``) and the whole surface band in the sample
+(``budget="band"``, :func:`whole_band_budget`) raised the IoU from 0.982 / 0.981 to 0.989 / 0.988
+at N = 20 / 50 (results/clumps/ellipsoid_plateau.md); not yet the default (see :func:`refine`).
 
 Objective. The union is the set where the union depth ``phi(x) = max_i (r_i - |x - c_i|)`` is
 positive; its indicator is smoothed to ``U = sigmoid(phi / eps)``, and the symmetric difference is
@@ -252,8 +252,8 @@ def trim_volume(centres, radii, ref_volume, r_min, cap, seed=0, rel_tol=1e-3) ->
 
 def refine(centres: np.ndarray, radii: np.ndarray, mask: np.ndarray, h: float, origin: np.ndarray,
            ref_volume: float, ref_inertia: np.ndarray, r_min: float, max_protrusion: float, seed: int = 0,
-           budget: int | None = None, max_iter: int = 40, moments: float = 50.0,
-           blur: float = 1.0) -> dict[str, object]:
+           budget: int | str | None = None, max_iter: int = 40, moments: float = 50.0,
+           blur: float = 0.0) -> dict[str, object]:
     """Refine a 3D clump (see the module docstring).
 
     Parameters
@@ -264,11 +264,15 @@ def refine(centres: np.ndarray, radii: np.ndarray, mask: np.ndarray, h: float, o
     r_min : float, smallest radius allowed (physical).
     max_protrusion : float, largest reach of a member beyond the grain (physical).
     seed : int, seeds the sample points.
-    budget : int, sample points (about; default :func:`whole_band_budget`); max_iter : L-BFGS-B
-        iterations per stage.
+    budget : int or "band", sample points (about; default :func:`default_budget` of n; "band":
+        :func:`whole_band_budget`); max_iter : L-BFGS-B iterations per stage.
     moments : float, weight of the volume and moment terms of the objective (:class:`Problem`).
-    blur : float, voxels: 0 fits (and scores) the grid's voxels; > 0 (default 1) the sub-voxel
-        surface of :func:`smooth_indicator` (:func:`sample_points`, :func:`scores`).
+    blur : float, voxels: 0 (default) fits (and scores) the grid's voxels; > 0 the sub-voxel
+        surface of :func:`smooth_indicator` (:func:`sample_points`, :func:`scores`). ``blur=1`` with
+        ``budget="band"`` measured better on the ellipsoid, the cube and an angular grain at N = 50
+        (results/clumps/ellipsoid_plateau.md) but costs up to ten times as much (the cube: 204 s
+        against 22 s) and is not the default until the peer comparison and the studies' library
+        are remade and measured with it.
 
     Returns
     -------
@@ -283,7 +287,8 @@ def refine(centres: np.ndarray, radii: np.ndarray, mask: np.ndarray, h: float, o
     m = np.pad(mask, pad)
     o = np.asarray(origin, float) - pad * h
     band = max_protrusion + 2 * h
-    budget = whole_band_budget(m, h, band, n) if budget is None else budget
+    budget = (default_budget(n) if budget is None else whole_band_budget(m, h, band, n) if budget == "band"
+              else budget)
     points, target, weights = sample_points(m, h, o, band, budget, seed, blur)
     cells = o + (np.argwhere(m) + 0.5) * h
     centroid = cells.mean(0)
