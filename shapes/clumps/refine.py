@@ -11,6 +11,13 @@ minimise the volume of the symmetric difference between the union and the grain,
   (quadratic penalty during the search, then each radius clipped to it exactly);
 - the given N.
 
+Grain. By default the generation grid's voxels. Optionally (``blur`` > 0) the indicator blurred by
+a Gaussian of ``blur`` voxels, its 0.5 level set interpolated trilinearly (:func:`smooth_indicator`):
+a sub-voxel surface, which the sample points' labels and the IoU of :func:`scores` then both use.
+On the 2:1:1 ellipsoid this (``blur=1``) and the whole surface band in the sample
+(``budget="band"``, :func:`whole_band_budget`) raised the IoU from 0.982 / 0.981 to 0.989 / 0.988
+at N = 20 / 50 (results/clumps/ellipsoid_plateau.md); not yet the default (see :func:`refine`).
+
 Objective. The union is the set where the union depth ``phi(x) = max_i (r_i - |x - c_i|)`` is
 positive; its indicator is smoothed to ``U = sigmoid(phi / eps)``, and the symmetric difference is
 ``int G (1 - U) + (1 - G) U`` over sample points (``G``: the grain's voxel indicator). The points
@@ -52,6 +59,15 @@ def default_budget(n: int) -> int:
     return max(BUDGET_MIN, BUDGET_PER_MEMBER * n)
 
 
+def whole_band_budget(mask: np.ndarray, h: float, band: float, n: int) -> int:
+    """The budget at which :func:`sample_points` takes every voxel of the band around the surface
+    (three quarters of it), and at least :func:`default_budget`. On the 2:1:1 ellipsoid at 64
+    voxels, the 30 000 points of the fixed budget sampled half the band, and that sampling noise cost
+    0.005 of IoU at N = 20 and 50 (results/clumps/ellipsoid_plateau.md)."""
+    near = int(np.count_nonzero(np.abs(signed_distance(mask, h)) <= band))
+    return max(default_budget(n), int(np.ceil(near / 0.75)))
+
+
 def signed_distance(mask: np.ndarray, h: float) -> np.ndarray:
     """Signed distance of voxel centres to the grain's surface, ``> 0`` inside (physical units;
     the boundary taken half a voxel beyond the last inside centre, as in :mod:`skeleton`)."""
@@ -60,13 +76,23 @@ def signed_distance(mask: np.ndarray, h: float) -> np.ndarray:
     return np.where(mask, inside, -outside)
 
 
-def sample_points(mask: np.ndarray, h: float, origin: np.ndarray, band: float, budget: int, seed: int):
+def smooth_indicator(mask: np.ndarray, h: float, origin: np.ndarray, blur: float) -> "_Field":
+    """The grain's indicator blurred by a Gaussian of ``blur`` voxels and interpolated trilinearly:
+    its 0.5 level set is a sub-voxel estimate of the surface, smoother than the voxels' staircase
+    (on the 2:1:1 ellipsoid at 64 voxels: IoU 0.988 with the true shape at ``blur`` = 1, against
+    0.964 for the voxels themselves; results/clumps/ellipsoid_plateau.md)."""
+    return _Field(ndimage.gaussian_filter(mask.astype(float), blur), h, origin)
+
+
+def sample_points(mask: np.ndarray, h: float, origin: np.ndarray, band: float, budget: int, seed: int,
+                  blur: float = 0.0):
     """Jittered sample points, their grain indicator and weights (volume each point stands for).
 
     Voxels within ``band`` of the surface (signed distance in ``[-band, band]``) get three
     quarters of ``budget``, deeper inside ones the rest (each set kept whole when it fits);
-    farther outside ones are dropped (no member may reach them). Returns ``points (P, d)``,
-    ``inside (P,)`` bool, ``weights (P,)``.
+    farther outside ones are dropped (no member may reach them). The indicator is the voxel's
+    (``blur`` = 0) or, when ``blur`` > 0, whether the point lies inside the sub-voxel surface of
+    :func:`smooth_indicator`. Returns ``points (P, d)``, ``inside (P,)`` bool, ``weights (P,)``.
     """
     rng = np.random.default_rng(seed)
     sd = signed_distance(mask, h)
@@ -77,7 +103,8 @@ def sample_points(mask: np.ndarray, h: float, origin: np.ndarray, band: float, b
     idx = np.argwhere(rng.random(mask.shape) < rate)
     weights = h ** mask.ndim / rate[tuple(idx.T)]
     points = origin + (idx + rng.random(idx.shape)) * h
-    return points, mask[tuple(idx.T)], weights
+    inside = mask[tuple(idx.T)] if blur <= 0 else smooth_indicator(mask, h, origin, blur)._at(points) > 0.5
+    return points, inside, weights
 
 
 class _Field:
@@ -180,14 +207,21 @@ def objective(x: np.ndarray, pb: Problem, eps: float):
     return loss, np.concatenate([grad_c.ravel(), grad_r]) * pb.scale
 
 
-def scores(centres, radii, mask, h, origin, ref_volume, ref_principal, seed=0) -> np.ndarray:
+def scores(centres, radii, mask, h, origin, ref_volume, ref_principal, seed=0, blur: float = 0.0) -> np.ndarray:
     """Volume error, principal-inertia error (exact union, relative standard error 1e-3) and
-    1 - IoU with the grid, ``(3,)``."""
+    1 - IoU, ``(3,)``: with the grid's voxels (``blur`` = 0), or, when ``blur`` > 0, with the
+    sub-voxel surface of :func:`smooth_indicator` at the centres of a grid twice as fine."""
     mass = sphere_union.mass_properties(centres, radii, rel_tol=1e-3, seed=seed)
     w = np.sort(np.linalg.eigvalsh(mass["inertia"]))
-    pts = origin + (np.argwhere(np.ones_like(mask)) + 0.5) * h
+    if blur > 0:
+        m2 = np.pad(mask, 2)
+        o2 = np.asarray(origin, float) - 2 * h
+        pts = o2 + (np.argwhere(np.ones(tuple(2 * k for k in m2.shape), bool)) + 0.5) * (h / 2)
+        m = smooth_indicator(m2, h, o2, blur)._at(pts) > 0.5
+    else:
+        pts = origin + (np.argwhere(np.ones_like(mask)) + 0.5) * h
+        m = mask.ravel()
     inside = sphere_union.coverage_count(pts, centres, radii) > 0
-    m = mask.ravel()
     iou = np.count_nonzero(inside & m) / np.count_nonzero(inside | m)
     return np.array([abs(mass["volume"] - ref_volume) / ref_volume,
                      float(np.max(np.abs(w - ref_principal) / ref_principal)), 1 - iou])
@@ -218,7 +252,8 @@ def trim_volume(centres, radii, ref_volume, r_min, cap, seed=0, rel_tol=1e-3) ->
 
 def refine(centres: np.ndarray, radii: np.ndarray, mask: np.ndarray, h: float, origin: np.ndarray,
            ref_volume: float, ref_inertia: np.ndarray, r_min: float, max_protrusion: float, seed: int = 0,
-           budget: int | None = None, max_iter: int = 40) -> dict[str, object]:
+           budget: int | str | None = None, max_iter: int = 40, moments: float = 50.0,
+           blur: float = 0.0) -> dict[str, object]:
     """Refine a 3D clump (see the module docstring).
 
     Parameters
@@ -229,8 +264,15 @@ def refine(centres: np.ndarray, radii: np.ndarray, mask: np.ndarray, h: float, o
     r_min : float, smallest radius allowed (physical).
     max_protrusion : float, largest reach of a member beyond the grain (physical).
     seed : int, seeds the sample points.
-    budget : int, sample points (about; default :func:`default_budget` of n); max_iter : L-BFGS-B
-        iterations per stage.
+    budget : int or "band", sample points (about; default :func:`default_budget` of n; "band":
+        :func:`whole_band_budget`); max_iter : L-BFGS-B iterations per stage.
+    moments : float, weight of the volume and moment terms of the objective (:class:`Problem`).
+    blur : float, voxels: 0 (default) fits (and scores) the grid's voxels; > 0 the sub-voxel
+        surface of :func:`smooth_indicator` (:func:`sample_points`, :func:`scores`). ``blur=1`` with
+        ``budget="band"`` measured better on the ellipsoid, the cube and an angular grain at N = 50
+        (results/clumps/ellipsoid_plateau.md) but costs up to ten times as much (the cube: 204 s
+        against 22 s) and is not the default until the peer comparison and the studies' library
+        are remade and measured with it.
 
     Returns
     -------
@@ -240,18 +282,20 @@ def refine(centres: np.ndarray, radii: np.ndarray, mask: np.ndarray, h: float, o
     c0, r0 = np.asarray(centres, float), np.asarray(radii, float)
     n, d = c0.shape
     ref_principal = np.sort(np.linalg.eigvalsh(ref_inertia))
-    start = scores(c0, r0, mask, h, origin, ref_volume, ref_principal, seed)
+    start = scores(c0, r0, mask, h, origin, ref_volume, ref_principal, seed, blur)
     pad = int(np.ceil((max_protrusion + 4 * h) / h)) + 2
     m = np.pad(mask, pad)
     o = np.asarray(origin, float) - pad * h
-    budget = default_budget(n) if budget is None else budget
-    points, target, weights = sample_points(m, h, o, max_protrusion + 2 * h, budget, seed)
+    band = max_protrusion + 2 * h
+    budget = (default_budget(n) if budget is None else whole_band_budget(m, h, band, n) if budget == "band"
+              else budget)
+    points, target, weights = sample_points(m, h, o, band, budget, seed, blur)
     cells = o + (np.argwhere(m) + 0.5) * h
     centroid = cells.mean(0)
     second = np.trace(ref_inertia) / 2 * np.eye(d) - ref_inertia
     scale = (3 * ref_volume / (4 * np.pi)) ** (1 / 3)
     pb = Problem(c0, scale, points, target, weights, _Field(signed_distance(m, h), h, o), max_protrusion,
-                 centroid, ref_volume, second)
+                 centroid, ref_volume, second, moments)
     lo, hi = (o - c0) / scale, (o + np.array(m.shape) * h - c0) / scale
     bounds = [(lo[i, k], hi[i, k]) for i in range(n) for k in range(d)] + [(r_min / scale, None)] * n
     x = np.concatenate([np.zeros(n * d), r0 / scale])
@@ -265,7 +309,7 @@ def refine(centres: np.ndarray, radii: np.ndarray, mask: np.ndarray, h: float, o
     c[bad], r[bad] = c0[bad], r0[bad]
     cap[bad] = np.inf
     r = trim_volume(c, r, ref_volume, r_min, cap, seed)
-    end = scores(c, r, mask, h, origin, ref_volume, ref_principal, seed)
+    end = scores(c, r, mask, h, origin, ref_volume, ref_principal, seed, blur)
     kept = accept(start, end)
     return {"centres": c if kept else c0, "radii": r if kept else r0, "refined": kept,
             "scores_start": start, "scores_refined": end}
