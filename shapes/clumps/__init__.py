@@ -6,7 +6,8 @@ is the distance-map method it is compared with, :mod:`planar` clumps 2D outlines
 clump against its grain, :mod:`flat` detects flat faces and splits a clump's error by region (face,
 edge, corner), :mod:`library` writes and reads the clump files the YADE scenes load;
 :mod:`cli` is ``scripts/make-clumps``, :mod:`curves` and :mod:`comparison` make the error-against-N
-curves and the comparison with other methods. Grains come as :class:`shapes.geometry3d.solids.Solid`.
+curves and the comparison with other methods, :mod:`plateau` what limits a refined clump's IoU
+(``scripts/ellipsoid-plateau``). Grains come as :class:`shapes.geometry3d.solids.Solid`.
 """
 
-__all__ = ["benchmark", "cli", "comparison", "curves", "euclidean", "favier", "ferellec", "fidelity", "flat", "library", "library_refinement", "planar", "refine", "skeleton", "sphere_union"]
+__all__ = ["benchmark", "cli", "comparison", "curves", "euclidean", "favier", "ferellec", "fidelity", "flat", "library", "library_refinement", "planar", "plateau", "refine", "skeleton", "sphere_union"]
