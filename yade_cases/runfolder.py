@@ -181,12 +181,17 @@ class Run:
         print(f"[{self.label}] {status}", flush=True)
         O.pause()
 
-    def interrupted(self) -> None:
-        """After a signal: checkpoint the present state (a rerun resumes from it), say so, exit 130."""
-        self.checkpoint(f"interrupted{STATE}")
-        records.write_json(self.out / "summary.json", {"status": f"interrupted by {self.stop_signal} at iteration {O.iter}",
-                                                        **self.identity})
-        print(f"[{self.label}] interrupted by {self.stop_signal}; checkpoint written, a rerun resumes", flush=True)
+    def interrupted(self, resumable: bool = True) -> None:
+        """After a signal: checkpoint the present state (a rerun resumes from it), say so, exit 130.
+        ``resumable`` False (a signal during the preparation, which is not checkpointed): no
+        checkpoint is written, and a rerun prepares the sample again."""
+        where = "" if resumable else " during the preparation"
+        if resumable:
+            self.checkpoint(f"interrupted{STATE}")
+        records.write_json(self.out / "summary.json", {"status": f"interrupted by {self.stop_signal}{where} at iteration "
+                                                                 f"{O.iter}", **self.identity})
+        print(f"[{self.label}] interrupted by {self.stop_signal}{where}; "
+              + ("checkpoint written, a rerun resumes" if resumable else "a rerun prepares the sample again"), flush=True)
         sys.exit(EXIT["interrupted"])
 
 

@@ -342,7 +342,7 @@ class Scene:
         while O.running:
             time.sleep(0.05)
         if self.run.stop_signal:
-            self.run.interrupted()
+            self.run.interrupted(resumable="sample" in self.run.state)  # the loading has begun
 
     def tick(self) -> None:
         """One history row, the guards at their cadence, a snapshot when due, the finish at the target."""

@@ -69,3 +69,26 @@ def test_ctrl_c_stops_at_a_checkpoint_a_rerun_resumes_and_a_second_process_is_re
     assert again.returncode == 0 and "resumed from interrupted.yade" in again.stdout, again.stdout[-2000:]
     done = json.loads((folder / "summary.json").read_text())
     assert done["status"] == "done" and done["peak_friction_deg"] > 15
+
+
+def test_a_signal_during_the_preparation_leaves_no_checkpoint_and_a_rerun_prepares_again(tmp_path):
+    """The preparation is not checkpointed: a checkpoint written then held no sample, and its
+    resume failed (KeyError 'sample', seen when a study was stopped). Now the rerun prepares again."""
+    table = line(tmp_path, "description templates dim n strain snapshots history_every", "prep 'spheres' 2 400 0.005 1 100")
+    env = {**os.environ, "RUNS_ROOT": str(tmp_path / "runs"), "SAMPLES_ROOT": str(tmp_path / "samples"),
+           "YADE_BATCH": f"{table}:2", "PYTHONPATH": str(REPO)}
+    cmd = launcher.yade_command(REPO / "yade_cases" / "biaxial.py")
+    first = subprocess.Popen(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    folder = tmp_path / "runs" / "case" / "prep"
+    deadline = time.time() + 120
+    while not (folder / "params.json").is_file() and time.time() < deadline:  # the run folder exists: preparing
+        time.sleep(0.1)
+    time.sleep(1.0)
+    first.send_signal(signal.SIGTERM)
+    out, _ = first.communicate(timeout=120)
+    assert first.returncode == 130, out[-2000:]
+    assert json.loads((folder / "summary.json").read_text())["status"].startswith("interrupted by SIGTERM during the preparation")
+    assert not (folder / "checkpoint.json").exists()
+    again = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900)
+    assert again.returncode == 0 and "resumed" not in again.stdout, again.stdout[-2000:]
+    assert json.loads((folder / "summary.json").read_text())["status"] == "done"
