@@ -121,6 +121,8 @@ class Run:
             O.load(str(self.out / ck["state_file"]))
             self.state = ck["state"]
             self.rows = _read_rows(self.out / "history.csv")[:ck["n_rows"]]
+            if self.rows:  # wall_seconds goes on from the checkpoint's: a resumed run's cost is its whole time
+                self.t0 -= float(self.rows[-1]["wall_seconds"])
             self.resumed = True
             print(f"[{self.label}] resumed from {ck['state_file']} at iteration {O.iter}", flush=True)
         else:

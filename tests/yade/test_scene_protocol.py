@@ -1,6 +1,7 @@
 """The protocol every scene shares (yade_cases/scene.py): parameters refused before any work, a
 description that disagrees with its line refused, SIGTERM/SIGINT stop with a checkpoint that a
 rerun resumes, and one process per run folder."""
+import csv
 import json
 import os
 import signal
@@ -69,6 +70,8 @@ def test_ctrl_c_stops_at_a_checkpoint_a_rerun_resumes_and_a_second_process_is_re
     assert again.returncode == 0 and "resumed from interrupted.yade" in again.stdout, again.stdout[-2000:]
     done = json.loads((folder / "summary.json").read_text())
     assert done["status"] == "done" and done["peak_friction_deg"] > 15
+    wall = [float(r["wall_seconds"]) for r in csv.DictReader(open(folder / "history.csv"))]
+    assert all(b >= a for a, b in zip(wall, wall[1:]))  # the resumed run's time goes on from the checkpoint's
 
 
 def test_a_signal_during_the_preparation_leaves_no_checkpoint_and_a_rerun_prepares_again(tmp_path):
