@@ -1,8 +1,9 @@
 """YADE scenes. Scripts here run inside YADE (``yade -n -x``); :mod:`yade_cases.launcher` starts
 them from ordinary Python (tests, benchmarks, study drivers) without importing YADE.
 
-Scenes: ``biaxial.py`` (drained biaxial, 2D discs or disc clumps, and a 3D variant) and
-``direct_shear.py`` (split box, 3D clumps or spheres), each a subclass of
+Scenes: ``biaxial.py`` (drained biaxial between rigid walls, 2D discs or disc clumps, and a 3D
+variant), ``periodic_biaxial.py`` (the same test in a periodic cell; both on ``biaxial_base.py``)
+and ``direct_shear.py`` (split box, 3D clumps or spheres), each a subclass of
 :class:`yade_cases.scene.Scene`, the one protocol (preparation -> loading -> history -> guards ->
 snapshots -> finish) on YADE's C++ stress controller and time stepper. Modules by concern:
 :mod:`~yade_cases.params` (typed parameters, checked before any work; pure),
