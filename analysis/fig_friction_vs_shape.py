@@ -69,7 +69,7 @@ def build(study):
     for ax in axes.ravel()[len(chosen):]:
         ax.set_visible(False)
     axes[0, 0].legend(fontsize=7)
-    fig.suptitle("mean over the seeds +- 95 % interval; SF and AF from seed 2's Table 1", fontsize=9)
+    fig.suptitle("mean over the seeds +- 95 % interval (no bar: one run); SF and AF from seed 2's Table 1", fontsize=9)
     fig.tight_layout()
     return fig, rows
 

@@ -27,7 +27,7 @@ def build(study):
     for ax, title in ((a, "peak"), (b, "critical state (hollow: end window, criterion not met)")):
         ax.set(xscale="log", xlabel="confining / normal stress (kPa)", title=title)
         ax.legend(fontsize=6, ncol=2)
-    a.set_ylabel("friction angle (deg), mean +- 95 % interval")
+    a.set_ylabel("friction angle (deg), mean +- 95 % interval (no bar: one run)")
     fig.tight_layout()
     return fig, rows
 
