@@ -47,14 +47,20 @@ def test_a_bad_parameter_is_refused_before_anything_is_written(tmp_path, scene, 
     assert not (tmp_path / "runs").exists()  # no run folder, nothing a resume could take for valid
 
 
-def test_ctrl_c_stops_at_a_checkpoint_a_rerun_resumes_and_a_second_process_is_refused(tmp_path):
-    """SIGINT (Ctrl-C; SIGTERM takes the same handler) while loading."""
-    table = line(tmp_path, "description templates dim n strain snapshots history_every", "long 'spheres' 2 150 0.12 6 100")
+def start(tmp_path, row: str):
+    """Start a biaxial run of one table line (description templates dim n strain snapshots
+    history_every) in the background: the process, its command and environment, its run folder."""
+    table = line(tmp_path, "description templates dim n strain snapshots history_every", row)
     env = {**os.environ, "RUNS_ROOT": str(tmp_path / "runs"), "SAMPLES_ROOT": str(tmp_path / "samples"),
            "YADE_BATCH": f"{table}:2", "PYTHONPATH": str(REPO)}
     cmd = launcher.yade_command(REPO / "yade_cases" / "biaxial.py")
-    first = subprocess.Popen(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    folder = tmp_path / "runs" / "case" / "long"
+    proc = subprocess.Popen(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    return proc, cmd, env, tmp_path / "runs" / "case" / row.split()[0]
+
+
+def test_ctrl_c_stops_at_a_checkpoint_a_rerun_resumes_and_a_second_process_is_refused(tmp_path):
+    """SIGINT (Ctrl-C; SIGTERM takes the same handler) while loading."""
+    first, cmd, env, folder = start(tmp_path, "long 'spheres' 2 150 0.12 6 100")
     deadline = time.time() + 300
     while not (folder / "checkpoint.json").is_file() and time.time() < deadline:  # loading has started
         time.sleep(0.5)
@@ -77,12 +83,7 @@ def test_ctrl_c_stops_at_a_checkpoint_a_rerun_resumes_and_a_second_process_is_re
 def test_a_signal_during_the_preparation_leaves_no_checkpoint_and_a_rerun_prepares_again(tmp_path):
     """The preparation is not checkpointed: a checkpoint written then held no sample, and its
     resume failed (KeyError 'sample', seen when a study was stopped). Now the rerun prepares again."""
-    table = line(tmp_path, "description templates dim n strain snapshots history_every", "prep 'spheres' 2 400 0.005 1 100")
-    env = {**os.environ, "RUNS_ROOT": str(tmp_path / "runs"), "SAMPLES_ROOT": str(tmp_path / "samples"),
-           "YADE_BATCH": f"{table}:2", "PYTHONPATH": str(REPO)}
-    cmd = launcher.yade_command(REPO / "yade_cases" / "biaxial.py")
-    first = subprocess.Popen(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    folder = tmp_path / "runs" / "case" / "prep"
+    first, cmd, env, folder = start(tmp_path, "prep 'spheres' 2 400 0.005 1 100")
     deadline = time.time() + 120
     while not (folder / "params.json").is_file() and time.time() < deadline:  # the run folder exists: preparing
         time.sleep(0.1)
