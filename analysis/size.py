@@ -1,18 +1,18 @@
 """Sample-size convergence of the friction angles: per size the mean over seeds with its 95 %
-interval, the change to the next size, and the extrapolation in 1 / sqrt(N) (no YADE).
+interval, the change to the next size, and the extrapolation in N^(-1/d), 1 / sqrt(N) in 2D (no YADE).
 
 A study size is *converged* (:func:`study_size`) at the smallest N whose peak and critical
 angles move by less than their tolerances (0.5 and 1 degree) to the next size, with the whole 95 %
 interval of that move inside the tolerance; *provisional* when only the mean move is inside.
-Independently, the means are fitted by weighted least squares to phi(N) = phi_inf + c / sqrt(N)
-(:func:`extrapolate`; the boundary layer of a walled sample is a share ~ 1 / sqrt(N) of a 2D
-sample), whose phi_inf carries its 95 % interval (t with sizes - 2 degrees of freedom, the
+Independently, the means are fitted by weighted least squares to phi(N) = phi_inf + c N^(-1/d)
+(:func:`extrapolate`; the boundary layer of a walled sample is a share ~ N^(-1/d) of it: 1 / sqrt(N)
+in 2D), whose phi_inf carries its 95 % interval (t with sizes - 2 degrees of freedom, the
 residuals' scale when larger than the seeds' one).
 
 ``python -m analysis.size RUNS --out DIR`` applies it to a folder of run folders (a size series,
 e.g. ``results/studies/size_2d/runs``), per cell (shape x confining stress): ``size.csv`` (the
 per-size intervals and the steps), ``size.json`` (the verdicts and extrapolations), ``size.md``
-and ``fig_size.png`` (each angle against 1 / sqrt(N) with its interval and the fitted line). A
+and ``fig_size.png`` (each angle against N^(-1/d) with its interval and the fitted line). A
 critical angle counts only from runs that reached the critical state.
 """
 from __future__ import annotations
@@ -89,24 +89,27 @@ def steps(cells: list[dict]) -> list[dict]:
     return out
 
 
-def extrapolate(cells: list[dict]) -> dict:
-    """Weighted least squares of the means on 1 / sqrt(N): phi_inf (the intercept) and c.
+def extrapolate(cells: list[dict], dim: int = 2) -> dict:
+    """Weighted least squares of the means on N^(-1/dim): phi_inf (the intercept) and c.
 
     Parameters
     ----------
     cells : list of dict
         :func:`by_size` output (at least three sizes with a finite mean and a spread).
+    dim : int
+        2 or 3: the boundary layer's share of a sample of N particles goes as N^(-1/dim)
+        (1 / sqrt(N) in 2D).
 
     Returns
     -------
     dict
-        ``phi_inf``, ``phi_inf_half_width`` (95 %, degrees), ``slope`` (degrees x sqrt(particles))
+        ``phi_inf``, ``phi_inf_half_width`` (95 %, degrees), ``slope`` (degrees x particles^(1/dim))
         and ``sizes`` used; NaN values with fewer than three sizes.
     """
     ok = [c for c in cells if math.isfinite(c["mean"]) and 0 < _variance_of_mean(c) < math.inf]
     if len(ok) < 3:
         return {"phi_inf": math.nan, "phi_inf_half_width": math.nan, "slope": math.nan, "sizes": len(ok)}
-    x = np.array([1 / math.sqrt(c["particles"]) for c in ok])
+    x = np.array([c["particles"] ** (-1 / dim) for c in ok])
     y = np.array([c["mean"] for c in ok])
     w = np.array([1 / _variance_of_mean(c) for c in ok])
     a = np.column_stack([np.ones_like(x), x])
@@ -118,7 +121,7 @@ def extrapolate(cells: list[dict]) -> dict:
             "slope": float(coef[1]), "sizes": len(ok)}
 
 
-def study_size(rows: list[dict], outputs=tuple(TOLERANCE)) -> dict:
+def study_size(rows: list[dict], outputs=tuple(TOLERANCE), tolerance: dict | None = None, dim: int = 2) -> dict:
     """The size verdict for each output and for all together.
 
     Parameters
@@ -127,6 +130,11 @@ def study_size(rows: list[dict], outputs=tuple(TOLERANCE)) -> dict:
         One per run: ``n`` (particles) and each output (degrees).
     outputs : sequence of str
         Keys of :data:`TOLERANCE`.
+    tolerance : dict, optional
+        Output -> its tolerance (degrees), replacing :data:`TOLERANCE`'s (e.g. 1 degree on the peak
+        for a direct-shear box series).
+    dim : int
+        The extrapolation's dimension (:func:`extrapolate`).
 
     Returns
     -------
@@ -140,8 +148,8 @@ def study_size(rows: list[dict], outputs=tuple(TOLERANCE)) -> dict:
     for o in outputs:
         cells = by_size(rows, o)
         st = steps(cells)
-        tol = TOLERANCE[o]
-        out[o] = {"cells": cells, "steps": st, "extrapolation": extrapolate(cells), "tolerance_deg": tol,
+        tol = {**TOLERANCE, **(tolerance or {})}[o]
+        out[o] = {"cells": cells, "steps": st, "extrapolation": extrapolate(cells, dim), "tolerance_deg": tol,
                   "converged_at": next((s["particles"] for s in st if abs(s["change"]) + s["half_width"] <= tol), None),
                   "provisional_at": next((s["particles"] for s in st if abs(s["change"]) <= tol), None)}
     sizes = [out[o]["converged_at"] for o in outputs]
@@ -163,8 +171,9 @@ def rows_of(table: list[dict]) -> dict[tuple, list[dict]]:
     Returns
     -------
     dict
-        (shape, stress in Pa) -> rows with ``n`` (the run's particles), the peak angle and the
-        critical angle (NaN unless the run reached the critical state), in degrees.
+        (shape, stress in Pa) -> rows with ``n`` (the run's particles), ``dim`` (3 for direct
+        shear, the biaxial run's ``dim``), the peak angle and the critical (direct shear: residual)
+        angle (NaN unless the run reached it), in degrees.
     """
     out: dict[tuple, list[dict]] = {}
     for r in table:
@@ -174,6 +183,7 @@ def rows_of(table: list[dict]) -> dict[tuple, list[dict]]:
         d = runs.describe(r)
         out.setdefault((d["shape"], float(d["confining_stress_pa"])), []).append(
             {"n": int(s.get("n_particles") or r["params"]["n"]), "peak_friction_deg": float(s["peak_friction_deg"]),
+             "dim": 3 if d["kind"] == "shear" else int(r["params"].get("dim", 2)),
              "critical_friction_deg": float(s["critical_friction_deg"]) if s.get("critical_reached") else math.nan})
     return out
 
@@ -188,7 +198,7 @@ def markdown(results: dict) -> str:
     for (shape, stress), res in results.items():
         out += [f"## {shape} at {stress / 1e3:g} kPa", "",
                 f"Study size (both angles within tolerance with their intervals): {res['converged_at'] or 'not converged'}", "",
-                "| angle | N -> next | change (deg) | 95 % half-width | tolerance | phi_inf (1/sqrt(N) fit) |", "|---|---|---|---|---|---|"]
+                "| angle | N -> next | change (deg) | 95 % half-width | tolerance | phi_inf (N^(-1/d) fit) |", "|---|---|---|---|---|---|"]
         for o in TOLERANCE:
             r, e = res[o], res[o]["extrapolation"]
             ext = f"{_fmt(e['phi_inf'])} +- {_fmt(e['phi_inf_half_width'])} ({e['sizes']} sizes)"
@@ -201,8 +211,9 @@ def markdown(results: dict) -> str:
     return "\n".join(out)
 
 
-def figure(results: dict):
-    """Each angle against 1 / sqrt(N): the seeds' mean +- 95 % interval per size and the fitted line."""
+def figure(results: dict, dims: dict):
+    """Each angle against N^(-1/d): the seeds' mean +- 95 % interval per size and the fitted line
+    (``dims``: cell -> d)."""
     from analysis.figures import plt  # matplotlib only where a figure is drawn
     fig, axes = plt.subplots(1, len(TOLERANCE), figsize=(5.5 * len(TOLERANCE), 4.2), squeeze=False)
     for ax, o in zip(axes[0], TOLERANCE):
@@ -210,7 +221,7 @@ def figure(results: dict):
             cells = [c for c in res[o]["cells"] if math.isfinite(c["mean"])]
             if not cells:
                 continue
-            x = np.array([1 / math.sqrt(c["particles"]) for c in cells])
+            x = np.array([c["particles"] ** (-1 / dims[(shape, stress)]) for c in cells])
             err = [c["half_width"] if math.isfinite(c["half_width"]) else 0.0 for c in cells]
             ax.errorbar(x, [c["mean"] for c in cells], yerr=err, fmt="o", color=f"C{k % 10}", capsize=3,
                         label=f"{shape} {stress / 1e3:g} kPa")
@@ -219,7 +230,7 @@ def figure(results: dict):
                 xs = np.linspace(0, x.max(), 20)
                 ax.plot(xs, e["phi_inf"] + e["slope"] * xs, "--", color=f"C{k % 10}", lw=1)
                 ax.errorbar([0], [e["phi_inf"]], yerr=[e["phi_inf_half_width"]], fmt="D", color=f"C{k % 10}", capsize=3)
-        ax.set(xlabel="1 / sqrt(N)", ylabel=f"{LABELS[o]} friction angle (deg)", xlim=(-0.002, None),
+        ax.set(xlabel="N^(-1/d) (d = 2: 1 / sqrt(N))", ylabel=f"{LABELS[o]} friction angle (deg)", xlim=(-0.002, None),
                title=f"{LABELS[o]}: mean +- 95 % interval; diamond: N -> infinity")
         ax.legend(fontsize=7)
     fig.tight_layout()
@@ -230,13 +241,20 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m analysis.size", description=__doc__.splitlines()[0])
     ap.add_argument("runs_dir", help="a folder of run folders (results/studies/<table>/runs or $RUNS_ROOT/<table>)")
     ap.add_argument("--out", required=True)
+    ap.add_argument("--peak-tolerance", type=float, default=TOLERANCE["peak_friction_deg"], metavar="DEG",
+                    help=f"the peak angle's tolerance (default {TOLERANCE['peak_friction_deg']:g}; a direct-shear box "
+                         "series asks 1)")
     a = ap.parse_args(argv)
+    if not a.peak_tolerance > 0:
+        ap.error(f"--peak-tolerance {a.peak_tolerance}: give a positive angle in degrees")
+    tolerance = {**TOLERANCE, "peak_friction_deg": a.peak_tolerance}
     loaded, failures = runs.load_each(a.runs_dir)
     groups = rows_of(loaded)
     if not groups:
         print(f"size: no finished run under {a.runs_dir}", file=sys.stderr)
         return 2
-    results = {key: study_size(rows) for key, rows in sorted(groups.items())}
+    dims = {key: rows[0]["dim"] for key, rows in groups.items()}
+    results = {key: study_size(rows, tolerance=tolerance, dim=dims[key]) for key, rows in sorted(groups.items())}
     table = [{"shape": shape, "confining_stress_pa": stress, "output": o, "particles": c["particles"], "seeds": c["n"],
               "mean": c["mean"], "sd": c["sd"], "half_width": c["half_width"]}
              for (shape, stress), res in results.items() for o in TOLERANCE for c in res[o]["cells"]]
@@ -247,9 +265,9 @@ def main(argv=None) -> int:
                        "Per size the mean over the seeds; a step is the change of the mean to the next size with the "
                        "95 % Welch interval; converged where the whole interval is within the tolerance "
                        "(analysis/size.py).\n\n" + markdown(results))
-    records.write_figure(out / "fig_size.png", figure(results), "analysis/size.py")
+    records.write_figure(out / "fig_size.png", figure(results, dims), "analysis/size.py")
     records.write_json(out / "size_provenance.json", records.provenance(
-        [Path(a.runs_dir) / r["name"] / "summary.json" for r in loaded], {"runs_dir": a.runs_dir, "tolerance_deg": TOLERANCE}))
+        [Path(a.runs_dir) / r["name"] / "summary.json" for r in loaded], {"runs_dir": a.runs_dir, "tolerance_deg": tolerance}))
     return 1 if failures else 0
 
 

@@ -81,3 +81,15 @@ def test_the_size_report_of_constructed_run_folders(tmp_path):
     assert res["peak_friction_deg"]["converged_at"] == 1600 and res["converged_at"] == 1600
     assert "rhombus" in (tmp_path / "out" / "size.md").read_text()
     assert (tmp_path / "out" / "fig_size.png").stat().st_size > 10_000
+
+
+def test_a_3d_series_is_extrapolated_in_the_cube_root_and_a_box_series_takes_its_own_tolerance():
+    rows = [{"n": n, "peak_friction_deg": 30 + 20 * n ** (-1 / 3) + d} for n in (500, 2000, 8000, 32000) for d in (-0.1, 0.1)]
+    got = size.extrapolate(size.by_size(rows, "peak_friction_deg"), dim=3)
+    assert got["phi_inf"] == pytest.approx(30.0) and got["slope"] == pytest.approx(20.0)
+    # steps -0.93, -0.59, -0.37 (20 x the drop of N^-1/3), each with a Welch half-width of 0.61 (two seeds a
+    # size): within 1 degree with the interval only from 8000 to 32000, never within the biaxial 0.5
+    crit = [dict(r, critical_friction_deg=r["peak_friction_deg"] - 8) for r in rows]
+    assert size.study_size(crit, dim=3)["peak_friction_deg"]["converged_at"] is None
+    box = size.study_size(crit, tolerance={"peak_friction_deg": 1.0}, dim=3)["peak_friction_deg"]
+    assert box["tolerance_deg"] == 1.0 and box["converged_at"] == 8000
