@@ -134,8 +134,8 @@ def headlines(results: Path) -> dict[str, list[str]]:
         out["studies"].insert(0, "Peak / critical-state friction angle (degrees) of each run; * the critical state was "
                                  "not reached (the end window's value, never called critical).")
         out["studies"].insert(1, "")
-    for rec, what in ((results / "numerics" / "recommended.json", "recommended settings (two seeds)"),
-                      (results / "numerics" / "paired" / "recommended.json", "paired study (four seeds, one sample each)")):
+    for rec, what in ((results / "numerics" / "recommended.json", "full-mode study (two seeds, each setting its own sample)"),
+                      (results / "numerics" / "paired" / "recommended.json", "paired study (four seeds, one sample each: the time-step rule)")):
         if rec.is_file():
             d = json.loads(rec.read_text())
             out["numerics"].append(f"- {what}: " + ", ".join(
