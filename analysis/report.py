@@ -126,10 +126,10 @@ def headlines(results: Path) -> dict[str, list[str]]:
     for h in _current((results / "studies").glob("*/headline.md")):  # chunked studies: the cells with intervals
         out["studies"] += ["", f"`{h.parent.name}` ({h.parent.name}/headline.md):", "",
                            *h.read_text().splitlines()[4:]]
-        if (z := h.parent / "size.md").is_file():  # the size convergence behind those cells, with its verdicts
-            verdicts = [ln for ln in z.read_text().splitlines() if ln.startswith(("## ", "Study size"))]
-            out["studies"] += ["", f"Size convergence ({h.parent.name}/size.md, fig_size.png): "
-                               + "; ".join(f"{a[3:]}: {b.split(': ', 1)[1]}" for a, b in zip(verdicts[::2], verdicts[1::2]))]
+        if (z := h.parent / "size.json").is_file():  # the size convergence behind those cells (analysis/size.py)
+            out["studies"] += ["", f"Size convergence ({h.parent.name}/size.md, fig_size.png): " + "; ".join(
+                f"{c['shape']} at {c['confining_stress_pa'] / 1e3:g} kPa: {c['converged_at'] or 'not converged'}"
+                for c in json.loads(z.read_text()))]
     if out["studies"]:
         out["studies"].insert(0, "Peak / critical-state friction angle (degrees) of each run; * the critical state was "
                                  "not reached (the end window's value, never called critical).")

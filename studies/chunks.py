@@ -159,6 +159,11 @@ def status(table: Path, out: Path) -> tuple[list[dict], list[dict], dict]:
     return done, [ln for ln in lines if ln not in done], cost
 
 
+def matching(lines: list[dict], only: str | None) -> list[dict]:
+    """The table lines whose description matches the regular expression ``only`` (all when None)."""
+    return [ln for ln in lines if not only or re.search(only, ln["description"])]
+
+
 def results_folder(table, out=None) -> Path:
     """Where a table's collected runs and summary go: ``out``, else ``results/studies/<table's stem>``."""
     return Path(out) if out else records.REPO / "results" / "studies" / Path(table).stem
@@ -180,10 +185,13 @@ def main(argv=None) -> int:
                     help="run chunk after chunk until every line is collected (the workflow's mode; each chunk is "
                          "collected as it ends, so a stop loses at most the chunk in progress)")
     a = ap.parse_args(argv)
+    try:
+        re.compile(a.only or "")
+    except re.error as err:
+        ap.error(f"--only {a.only!r}: not a regular expression ({err})")
     if a.until_done and not (a.dry_run or a.status):
         one = [x for x in (argv if argv is not None else sys.argv[1:]) if x != "--until-done"]
-        left = lambda: len([ln for ln in status(Path(a.table).resolve(), results_folder(a.table, a.out))[1]  # noqa: E731
-                            if not a.only or re.search(a.only, ln["description"])])
+        left = lambda: len(matching(status(Path(a.table).resolve(), results_folder(a.table, a.out))[1], a.only))  # noqa: E731
         while (before := left()) > 0:
             code = main(one)
             if left() >= before:  # nothing collected: a failing line would loop for ever
@@ -200,11 +208,7 @@ def main(argv=None) -> int:
         done, todo, cost = status(table, out)
     except ValueError as err:  # a faulty table line, named by the reader
         ap.error(str(err))
-    if a.only:
-        try:
-            todo = [ln for ln in todo if re.search(a.only, ln["description"])]
-        except re.error as err:
-            ap.error(f"--only {a.only!r}: not a regular expression ({err})")
+    todo = matching(todo, a.only)
     rest = sum(estimate_seconds(ln, cost) for ln in todo) / a.cores / 3600
     print(f"[chunk] {table.name}: {len(done)} of {len(done) + len(todo)} lines done; the rest about {rest:.1f} h on "
           f"{a.cores} cores (coefficient x{cost['loading'] / DEFAULT_COST['loading']:.2f} of the default)", flush=True)

@@ -24,6 +24,18 @@ def test_the_headline_numbers_come_before_the_gallery(tmp_path):
     assert real.index("**YADE studies**") < first_image and real.index("**Clumps**") < first_image
 
 
+def test_a_chunked_study_shows_its_cells_and_its_size_verdicts(tmp_path):
+    study = tmp_path / "studies" / "size_2d"
+    study.mkdir(parents=True)
+    (study / "headline.md").write_text("# Headline\n\nintro\n\n| shape | sigma (kPa) |\n|---|---|\n| rhombus | 1600 |\n")
+    (study / "size.json").write_text(json.dumps([{"shape": "seed2_rhombus", "confining_stress_pa": 1.6e6, "converged_at": 1600},
+                                                 {"shape": "seed2_circular", "confining_stress_pa": 1.6e6, "converged_at": None}]))
+    text = report.report(tmp_path)
+    assert "| rhombus | 1600 |" in text
+    assert ("Size convergence (size_2d/size.md, fig_size.png): seed2_rhombus at 1600 kPa: 1600; "
+            "seed2_circular at 1600 kPa: not converged") in text
+
+
 def _strings(obj):
     if isinstance(obj, dict):
         for k, v in obj.items():
