@@ -55,6 +55,10 @@ class PeriodicBiaxial(biaxial_base.BiaxialBase):
     WALLS = False
     CONTROLLER, WORK_SIGN = PeriTriaxController, 1  # its externalWork is the cell's stress power: the work on the sample
 
+    def resume_servo(self) -> None:
+        """Nothing: ``PeriTriaxController`` keeps its state in the saved scene (a resumed cell's
+        stresses equal the uninterrupted ones over the next 30 steps, measured on 150 discs)."""
+
     # --- geometry -------------------------------------------------------------------------------
     def cell_length(self, ax: int) -> float:
         """The cell's period along ``ax`` (m)."""

@@ -27,7 +27,7 @@ from yade import O
 from shapes import records
 from yade_cases import export
 
-__all__ = ["Run", "run_dir", "plain_numbers", "save_state", "INTERRUPT", "EXIT"]
+__all__ = ["Run", "run_dir", "plain_numbers", "save_state", "stop_after_step", "INTERRUPT", "EXIT"]
 
 #: Environment variable that makes a run exit after its N-th checkpoint, as if it were killed
 #: (the resume test uses it).
@@ -60,6 +60,25 @@ def save_state(path) -> Path:
     O.save(str(tmp))
     os.replace(tmp, path)
     return path
+
+
+def stop_after_step() -> None:
+    """Stop the running loop at the end of a whole step, from any thread.
+
+    ``O.pause()`` only lowers YADE's loop flag: ``O.running`` reads False at once while the
+    worker thread is still inside its step (measured: the iteration count moves on after it), so
+    a state saved then (a checkpoint after a signal, the prepared sample) can be half a step, and
+    that step's own snapshot can land after the signal's checkpoint (seen: a rerun resumed from
+    ``snap_002`` although the signal's checkpoint had been written). YADE's own stop at
+    ``stopAtIter`` ends the loop only after the step that reaches it, so ``O.running`` turns
+    False when the state is whole. From a signal handler the worker may count a step between
+    reading ``O.iter`` and setting the stop; the stop is set again until it lies ahead of the count.
+    """
+    while True:
+        stop = O.iter + 1
+        O.stopAtIter = stop
+        if O.iter < stop:
+            return
 
 
 def plain_numbers(v):
@@ -96,7 +115,7 @@ class Run:
         self.state: dict = {"snap": 0}
         self.rows: list[dict] = []
         self.t0, self.last_print, self.exit_code = time.time(), 0.0, 0
-        self.resumed, self.stop_signal = False, None
+        self.resumed, self.stop_signal, self.finished = False, None, False
         self.git = records.git_commit()  # the code this run starts with (provenance)
         self.out.mkdir(parents=True, exist_ok=True)
         self._lock = open(self.out / ".lock", "w")
@@ -133,7 +152,7 @@ class Run:
     def _on_signal(self, signum, frame) -> None:
         """Ask the scene to stop at the end of the running step (the main thread then checkpoints)."""
         self.stop_signal = signal.Signals(signum).name
-        O.pause()
+        stop_after_step()
 
     @property
     def label(self) -> str:
@@ -170,7 +189,7 @@ class Run:
                                                            "iter": O.iter, "state": plain_numbers(self.state)})
 
     def finish(self, status: str, summary: dict | None = None, inputs=()) -> None:
-        """Write history, ``summary.json`` (``status`` first) and provenance; pause the scene.
+        """Write history, ``summary.json`` (``status`` first) and provenance; stop the scene after this step.
         A status other than ``done`` sets exit code 3 (a batch job fails alone); the last
         checkpoint stays as the last good state."""
         records.write_csv(self.out / "history.csv", self.rows)
@@ -180,8 +199,9 @@ class Run:
         prov["yade"] = {"version": _yade_version(), "threads": O.numThreads, "resumed": self.resumed}
         records.write_json(self.out / "provenance.json", prov)
         self.exit_code = EXIT["done"] if status == "done" else EXIT["stopped"]
+        self.finished = True  # a signal from now on finds the run ended: its summary stays
         print(f"[{self.label}] {status}", flush=True)
-        O.pause()
+        stop_after_step()
 
     def interrupted(self, resumable: bool = True) -> None:
         """After a signal: checkpoint the present state (a rerun resumes from it), say so, exit 130.

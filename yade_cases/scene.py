@@ -172,6 +172,22 @@ MICRO = ("sxx", "syy", "szz", "sxy", "sxz", "coordination")
 TRANSIENT = 0.02
 
 
+def resume_step(controller) -> None:
+    """Run a reloaded scene's first step with ``controller``'s wall stiffnesses summed anew.
+
+    ``TriaxialStressController`` does not save its wall stiffnesses: it sums them every
+    ``stiffnessUpdateInterval`` steps, and until then moves a wall of zero stiffness at its
+    largest velocity. Reloaded as saved, a 150-disc biaxial test's wall forces swung by up to
+    29 % from the uninterrupted ones over the next 25 steps (in CI, sigma_3 10.8 % off at the
+    first history row stopped a resumed run). With the stiffnesses summed on the first step they
+    follow within 0.75 % (the controller's memory of its last translation is not saved either):
+    ``yade_cases/resume_check.py`` measures both.
+    """
+    every, controller.stiffnessUpdateInterval = controller.stiffnessUpdateInterval, 1
+    O.run(1, True)
+    controller.stiffnessUpdateInterval = every
+
+
 class Scene:
     """One test on the shared protocol. A subclass sets :attr:`name`, :attr:`kind`
     (:data:`analysis.loading.KINDS`), :attr:`SPEC` (its own parameters) and the hooks below."""
@@ -289,9 +305,9 @@ class Scene:
             lo, hi = self.bounds()
             self.prep_failed = guards.prep_guard(lo, hi, self.D50, self.stress, self.volume(), self.P["prep_max_iterations"])
             if self.prep_failed:
-                return O.pause()
+                return runfolder.stop_after_step()
         if self.settled(self.prep_error()):
-            O.pause()
+            runfolder.stop_after_step()
 
     def settled(self, error: float) -> bool:
         """Compaction is done when the controlled stresses are within 1 % (``error``, the largest
@@ -321,6 +337,8 @@ class Scene:
             O.engines = self.start(meta)
             find(GlobalStiffnessTimeStepper).timestepSafetyCoefficient = self.P["safety"]
             find(NewtonIntegrator).damping = self.P["damping"]
+        else:
+            self.resume_servo()
         self.bind()
         self.energy = measure.Energy(run.state.setdefault("energy", {}), find(self.CONTROLLER), self.prescribed(),
                                      work_sign=self.WORK_SIGN)
@@ -331,17 +349,23 @@ class Scene:
         self.go_until_paused()
         sys.exit(run.exit_code)
 
+    def resume_servo(self) -> None:
+        """After a resume, the first step with the servo made whole (:func:`resume_step`); a
+        scene whose controller keeps its whole state in the saved scene overrides this."""
+        resume_step(find(TriaxialStressController))
+
     def prescribed(self) -> list:
         """Bodies moved at a prescribed velocity (their work enters the energy balance)."""
         return []
 
     def go_until_paused(self) -> None:
-        """Run until a runner pauses the scene; a SIGINT/SIGTERM pauses it too, and is then
-        checkpointed here, between two steps (:meth:`yade_cases.runfolder.Run.interrupted`)."""
+        """Run until a runner stops the scene; a SIGINT/SIGTERM stops it too, and is then
+        checkpointed here, between two whole steps (:func:`yade_cases.runfolder.stop_after_step`,
+        :meth:`yade_cases.runfolder.Run.interrupted`)."""
         O.run()
         while O.running:
             time.sleep(0.05)
-        if self.run.stop_signal:
+        if self.run.stop_signal and not self.run.finished:
             self.run.interrupted(resumable="sample" in self.run.state)  # the loading has begun
 
     def tick(self) -> None:

@@ -140,6 +140,15 @@ def test_a_killed_run_resumes_and_a_cached_sample_repeats_the_run(tmp_path, samp
                                   snapshot.load(discs / "snap_003.npz")["particle_pos"])
 
 
+def test_a_resumed_servo_follows_the_uninterrupted_one(run_yade, discs):
+    """TriaxialStressController does not save its wall stiffnesses: reloaded as saved, its walls
+    lurch (29 % measured on 150 discs); the resume's first step sums them anew (0.75 %)."""
+    res = run_yade("yade_cases/resume_check.py", discs)
+    assert res["walls"] == 4  # the two lateral and the two axial walls carry the sample
+    assert res["raw"] > 0.05  # what the resume has to mend (YADE 2023.02a)
+    assert res["resumed"] < 0.02
+
+
 def test_a_run_that_never_settles_stops_in_its_preparation(tmp_path, samples):
     res, run = biaxial(tmp_path, samples, "tiny_unstable")  # 2000 steps cannot compact the cloud
     assert res.returncode == 3, res.stdout[-3000:]
