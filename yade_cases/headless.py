@@ -19,10 +19,14 @@ there cannot shadow a module.)
 
 Exit status: the scene's ``sys.exit`` code; 1 when it raises (the traceback on stderr), as
 ``yade -x`` does. There is no prompt: it exits when the scene ends, ``-x`` or not.
+
+``--nice N`` (which yade-batch passes, 10 by default) is applied here: Debian's launcher of
+2023.02a parses the option but never lowers the priority, so the jobs ran at nice 0.
 """
 from __future__ import annotations
 
 import builtins
+import os
 import sys
 import traceback
 import types
@@ -48,6 +52,9 @@ def main(argv: list[str]) -> int:
     if not script or not script.endswith(".py"):
         print(f"headless: no scene script (.py) among {argv[1:]}", file=sys.stderr)
         return 2
+    opts = namespace.get("opts")
+    if getattr(opts, "nice", None):
+        os.nice(opts.nice)
     namespace["__name__"] = "__main__"
     sys.stderr.write(f"Running script {script}\n")
     try:

@@ -35,3 +35,16 @@ def test_yade_batch_jobs_through_scripts_batch_listen_on_no_port(tmp_path):
     table = REPO / "yade_cases" / "tables" / "binary_collision.table"
     assert listening([str(REPO / "scripts" / "batch"), str(table), str(PROBE), "--lines", "3"], tmp_path,
                      RUNS_ROOT=str(tmp_path / "runs"), JOBS="1") == []
+
+
+def test_the_headless_run_takes_the_nice_level_yade_batch_asks_for(tmp_path):
+    """yade-batch passes --nice (10 by default); Debian's launcher parses it and never applies it."""
+    probe = tmp_path / "nice_probe.py"
+    probe.write_text("import os, sys\nopen(sys.argv[1], 'w').write(str(os.nice(0)))\n")
+    out = tmp_path / "nice.txt"
+    cmd = launcher.yade_command(probe)
+    cmd.insert(cmd.index(str(probe)), "--nice=7")
+    res = subprocess.run([*cmd, str(out)], capture_output=True, text=True, timeout=300, cwd=tmp_path,
+                         env={**os.environ, "PYTHONPATH": str(REPO)})
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
+    assert int(out.read_text()) == os.nice(0) + 7
