@@ -119,6 +119,13 @@ def steps(full: bool) -> list[Step]:
                                         "yade_cases/periodic_biaxial.py", "--until-done"]],
                  ["yade_cases/tables/walls_vs_periodic.table", LIB2D], [], ["results/studies/walls_vs_periodic"],
                  WALLS_VS_PERIODIC_H * 3600, clean=False),
+            # which scene gives the critical-state values: the pairs run by run (analysis/scenes.py)
+            Step("walls_against_cell", [[sys.executable, "-m", "analysis.scenes", "results/studies/size_2d/runs",
+                                         "results/studies/walls_vs_periodic/runs", "--labels", "walls", "cell",
+                                         "--out", "results/studies/walls_vs_periodic"]],
+                 ["results/studies/size_2d/runs", "results/studies/walls_vs_periodic/runs"], [],
+                 [f"results/studies/walls_vs_periodic/scenes{x}" for x in (".csv", ".md", ".json", "_provenance.json")],
+                 10, clean=False),
             Step("convergence", [["scripts/convergence-study"]], [LIB2D, OUTLINES],
                  [], ["results/numerics/error_vs_runtime.csv"],
                  3600, clean=False),

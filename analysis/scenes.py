@@ -1,0 +1,165 @@
+"""Two scenes of one test compared line by line: walls against a periodic cell (no YADE):
+``python -m analysis.scenes RUNS_A RUNS_B --labels walls cell --out DIR``.
+
+``RUNS_A`` and ``RUNS_B`` are folders of run folders (a study's collected runs,
+``results/studies/<table>/runs``) whose tables share their descriptions
+(``walls_vs_periodic.table`` repeats lines of ``size_2d.table``): a run of one is paired with the
+run of the same name in the other, the same cloud (seed, shape, size, stress) in two scenes. Per
+cell (shape x confining stress x particles), for each scene: how many runs finished and how many
+met the critical-state criterion (:mod:`analysis.strength`), and the peak, critical and
+end-window angles over the seeds with their 95 % intervals; then the per-seed differences B - A
+(:func:`analysis.intervals.paired_difference`), the critical one over the pairs where both runs
+met the criterion.
+
+Which scene gives the cell's critical-state values (:func:`verdict`):
+
+1. the one in which more runs met the criterion;
+2. on a tie, B (the cell, free of the walls' boundary layers) when the paired critical difference
+   is resolved (its interval excludes zero): the walls' value is then biased by their boundary;
+3. else A (the walls): the same value within the interval, at the lower cost.
+
+Fewer than two pairs that both met the criterion decide nothing (``undecided``). Writes
+``DIR/scenes.csv``, ``scenes.md``, ``scenes.json`` and ``scenes_provenance.json``.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from shapes import records
+
+from . import intervals, runs
+
+__all__ = ["pairs", "compare", "verdict", "markdown", "main"]
+
+ANGLES = ("peak", "critical", "end")
+
+
+def pairs(a: list[dict], b: list[dict]) -> list[tuple[dict, dict]]:
+    """The runs of ``a`` and ``b`` (:func:`analysis.runs.load`) of the same name, both finished
+    (``done``), sorted by name."""
+    done = lambda rs: {r["name"]: r for r in rs if r["summary"].get("status") == "done"}  # noqa: E731
+    da, db = done(a), done(b)
+    return [(da[k], db[k]) for k in sorted(set(da) & set(db))]
+
+
+def _cell(run: dict) -> tuple:
+    d = runs.describe(run)
+    return d["shape"], float(d["confining_stress_pa"]), int(run["summary"].get("n_particles", 0))
+
+
+def _angle(summary: dict, which: str) -> float:
+    if which == "critical" and not summary.get("critical_reached"):
+        return math.nan
+    return float(summary.get(f"{which}_friction_deg", math.nan))
+
+
+def verdict(row: dict, labels=("A", "B")) -> str:
+    """The scene that gives a cell's critical-state values (module docstring), or ``undecided``."""
+    if row["critical_pairs"] < 2 and row["critical_runs_a"] == row["critical_runs_b"]:
+        return "undecided"
+    if row["critical_runs_a"] != row["critical_runs_b"]:
+        return labels[0] if row["critical_runs_a"] > row["critical_runs_b"] else labels[1]
+    low, high = row["critical_diff_low"], row["critical_diff_high"]
+    return labels[1] if (low > 0 or high < 0) else labels[0]
+
+
+def compare(a: list[dict], b: list[dict], labels=("A", "B")) -> list[dict]:
+    """One row per cell of the paired runs (module docstring).
+
+    Parameters
+    ----------
+    a, b : list of dict
+        Runs of the two scenes (:func:`analysis.runs.load`).
+    labels : (2,) str
+        The scenes' names, for :func:`verdict`.
+
+    Returns
+    -------
+    list of dict
+        ``shape``, ``confining_stress_pa``, ``particles``, ``pairs``; per scene s in (a, b):
+        ``critical_runs_s``, ``<angle>_mean_s`` and ``<angle>_half_width_s`` (degrees, 95 %),
+        ``x_end_s`` (the mean loading variable at the end); the differences B - A:
+        ``<angle>_diff``, ``<angle>_diff_low``, ``<angle>_diff_high`` and ``critical_pairs``;
+        and ``verdict``.
+    """
+    cells: dict[tuple, list[tuple[dict, dict]]] = {}
+    for ra, rb in pairs(a, b):
+        cells.setdefault(_cell(ra), []).append((ra, rb))
+    out = []
+    for (shape, stress, n), ps in sorted(cells.items()):
+        row = {"shape": shape, "confining_stress_pa": stress, "particles": n, "pairs": len(ps)}
+        for side, k in (("a", 0), ("b", 1)):
+            s = [p[k]["summary"] for p in ps]
+            row[f"critical_runs_{side}"] = sum(bool(x.get("critical_reached")) for x in s)
+            for which in ANGLES:
+                m = intervals.mean_interval([_angle(x, which) for x in s])  # NaN (not reached) left out
+                row[f"{which}_mean_{side}"], row[f"{which}_half_width_{side}"] = m["mean"], m["half_width"]
+            row[f"x_end_{side}"] = sum(float(x.get("x_end", math.nan)) for x in s) / len(s)
+        for which in ANGLES:
+            d = intervals.paired_difference([_angle(p[1]["summary"], which) for p in ps],
+                                            [_angle(p[0]["summary"], which) for p in ps])  # a pair with a NaN left out
+            row[f"{which}_diff"], row[f"{which}_diff_low"], row[f"{which}_diff_high"] = d["mean"], d["low"], d["high"]
+            if which == "critical":
+                row["critical_pairs"] = d["n"]
+        row["verdict"] = verdict(row, labels)
+        out.append(row)
+    return out
+
+
+def markdown(rows: list[dict], labels=("A", "B")) -> str:
+    """The comparison as Markdown: each scene's angles +- 95 % half-widths and the paired differences."""
+    def f(m, h):
+        return "-" if not math.isfinite(m) else (f"{m:.1f} +- {h:.1f}" if math.isfinite(h) else f"{m:.1f}")
+
+    def d(r, w):
+        return "-" if not math.isfinite(r[f"{w}_diff"]) else \
+            f"{r[f'{w}_diff']:+.1f} [{r[f'{w}_diff_low']:+.1f}, {r[f'{w}_diff_high']:+.1f}]"
+    A, B = labels
+    out = [f"| shape | sigma (kPa) | particles | pairs | critical reached {A} / {B} | peak {A} | peak {B} | "
+           f"peak {B} - {A} | critical {A} | critical {B} | critical {B} - {A} [pairs] | end {A} | end {B} | "
+           f"strain at end {A} / {B} | critical values from |",
+           "|" + "---|" * 15]
+    for r in rows:
+        out.append(f"| {r['shape']} | {r['confining_stress_pa'] / 1e3:g} | {r['particles']} | {r['pairs']} | "
+                   f"{r['critical_runs_a']} / {r['critical_runs_b']} | "
+                   f"{f(r['peak_mean_a'], r['peak_half_width_a'])} | {f(r['peak_mean_b'], r['peak_half_width_b'])} | "
+                   f"{d(r, 'peak')} | {f(r['critical_mean_a'], r['critical_half_width_a'])} | "
+                   f"{f(r['critical_mean_b'], r['critical_half_width_b'])} | {d(r, 'critical')} [{r['critical_pairs']}] | "
+                   f"{f(r['end_mean_a'], r['end_half_width_a'])} | {f(r['end_mean_b'], r['end_half_width_b'])} | "
+                   f"{r['x_end_a']:.3f} / {r['x_end_b']:.3f} | {r['verdict']} |")
+    return "\n".join(out) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m analysis.scenes", description=__doc__.splitlines()[0])
+    ap.add_argument("runs_a", help="the first scene's run folders (e.g. results/studies/size_2d/runs)")
+    ap.add_argument("runs_b", help="the second scene's, with the same descriptions (e.g. results/studies/walls_vs_periodic/runs)")
+    ap.add_argument("--labels", nargs=2, default=("walls", "cell"), metavar=("A", "B"))
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args(argv)
+    (ra, fa), (rb, fb) = runs.load_each(a.runs_a), runs.load_each(a.runs_b)
+    rows = compare(ra, rb, tuple(a.labels))
+    if not rows:
+        print(f"scenes: no run of {a.runs_a} has a finished namesake in {a.runs_b}", file=sys.stderr)
+        return 2
+    out, (A, B) = Path(a.out), a.labels
+    records.write_csv(out / "scenes.csv", rows, list(rows[0]))
+    records.write_json(out / "scenes.json", {"labels": [A, B], "cells": rows})
+    records.write_text(out / "scenes.md", f"# {A} against {B}, run by run\n\n"
+                       f"Runs of the same description paired (same seed, shape, size and stress). Angles in degrees: "
+                       f"mean over the seeds +- the 95 % t-interval's half-width; differences {B} - {A} per seed with "
+                       f"their 95 % interval; the critical angle over the runs that met the criterion. Which scene "
+                       f"gives the critical values: the one where more runs met the criterion; on a tie {B} if the "
+                       f"paired critical difference is resolved, else {A} (`analysis/scenes.py`).\n\n"
+                       + markdown(rows, (A, B)))
+    used = [Path(d) / r["name"] / "summary.json" for d, rs in ((a.runs_a, ra), (a.runs_b, rb)) for r in rs]
+    records.write_json(out / "scenes_provenance.json", records.provenance(used, {"runs_a": a.runs_a, "runs_b": a.runs_b,
+                                                                                 "labels": [A, B]}))
+    return 1 if fa or fb else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,66 @@
+"""Walls against a periodic cell, run by run, from constructed run folders with known angles."""
+import json
+import math
+
+import pytest
+
+from analysis import intervals, runs, scenes
+
+
+def run(root, name, seed, peak, crit=None, end=30.0, x_end=0.4, status="done", shape="seed2_rhombus"):
+    f = root / name
+    f.mkdir(parents=True)
+    (f / "params.json").write_text(json.dumps({"scene": "biaxial", "kind": "biaxial", "confining_stress_pa": 1.6e6,
+                                               "shape": shape, "seed": seed}))
+    (f / "summary.json").write_text(json.dumps({"status": status, "peak_friction_deg": peak,
+                                                "critical_reached": crit is not None,
+                                                "critical_friction_deg": crit if crit is not None else float("nan"),
+                                                "end_friction_deg": end, "n_particles": 800, "x_end": x_end}))
+    (f / "history.csv").write_text("x,stress_ratio,eps_v\n0,0,0\n")
+
+
+def load(root):
+    return [runs.load(p) for p in sorted(root.iterdir())]
+
+
+def test_paired_differences_and_the_critical_share_decide(tmp_path):
+    walls, cell = tmp_path / "walls", tmp_path / "cell"
+    for k, (pw, cw) in enumerate(((37.0, 23.0), (38.0, None), (39.0, 24.0)), 1):
+        run(walls, f"r_seed{k}", k, pw, cw, x_end=0.2 if cw else 0.4)
+    for k, (pc, cc) in enumerate(((40.0, 25.0), (41.5, 26.0), (42.0, 27.0)), 1):
+        run(cell, f"r_seed{k}", k, pc, cc, x_end=0.15)
+    run(cell, "only_in_cell", 9, 50.0, 30.0)  # no namesake among the walls: not paired
+    (row,) = scenes.compare(load(walls), load(cell), ("walls", "cell"))
+    assert row["pairs"] == 3 and (row["critical_runs_a"], row["critical_runs_b"]) == (2, 3)
+    peak = intervals.paired_difference([40.0, 41.5, 42.0], [37.0, 38.0, 39.0])
+    assert row["peak_diff"] == pytest.approx(3.1666666, abs=1e-6) == pytest.approx(peak["mean"])
+    assert row["peak_diff_low"] == pytest.approx(peak["low"])
+    assert row["critical_pairs"] == 2 and row["critical_diff"] == pytest.approx(2.5)  # seeds 1 and 3: 2 and 3
+    assert row["critical_mean_a"] == pytest.approx(23.5) and row["critical_mean_b"] == pytest.approx(26.0)
+    assert row["x_end_a"] == pytest.approx((0.2 + 0.4 + 0.2) / 3)
+    assert row["verdict"] == "cell"  # three runs met the criterion in the cell, two between walls
+
+
+@pytest.mark.parametrize("shift, expected", [(0.0, "walls"), (3.0, "cell")])
+def test_on_a_tie_a_resolved_difference_picks_the_cell_else_the_walls(tmp_path, shift, expected):
+    walls, cell = tmp_path / "walls", tmp_path / "cell"
+    for k, (c, noise) in enumerate(((23.0, 0.3), (24.0, -0.2), (25.0, 0.1)), 1):
+        run(walls, f"r{k}", k, 38.0, c)
+        run(cell, f"r{k}", k, 40.0, c + shift + noise)
+    (row,) = scenes.compare(load(walls), load(cell), ("walls", "cell"))
+    assert row["verdict"] == expected
+    assert (row["critical_diff_low"] > 0) == (expected == "cell")
+
+
+def test_too_few_critical_pairs_decide_nothing_and_the_command_writes_its_table(tmp_path):
+    walls, cell = tmp_path / "walls", tmp_path / "cell"
+    run(walls, "r1", 1, 38.0, 23.0)
+    run(cell, "r1", 1, 40.0, 25.0)
+    run(walls, "r2", 2, 38.0, status="stopped at iteration 5: overlap")  # not finished: not paired
+    run(cell, "r2", 2, 40.0, 25.0)
+    (row,) = scenes.compare(load(walls), load(cell))
+    assert row["pairs"] == 1 and row["verdict"] == "undecided" and math.isinf(row["critical_half_width_a"])
+    assert scenes.main([str(walls), str(cell), "--out", str(tmp_path / "out")]) == 0
+    text = (tmp_path / "out" / "scenes.md").read_text()
+    assert "| seed2_rhombus | 1600 | 800 | 1 | 1 / 1 |" in text and "undecided" in text
+    assert json.loads((tmp_path / "out" / "scenes.json").read_text())["labels"] == ["walls", "cell"]
