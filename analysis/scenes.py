@@ -19,7 +19,8 @@ Which scene gives the cell's critical-state values (:func:`verdict`):
 3. else A (the walls): the same value within the interval, at the lower cost.
 
 Fewer than two pairs that both met the criterion decide nothing (``undecided``). Writes
-``DIR/scenes.csv``, ``scenes.md``, ``scenes.json`` and ``scenes_provenance.json``.
+``DIR/scenes.csv``, ``scenes.md``, ``scenes.json``, ``fig_scenes.png`` (each pair's stress ratio and
+volumetric strain against the axial strain) and ``scenes_provenance.json``.
 """
 from __future__ import annotations
 
@@ -32,7 +33,7 @@ from shapes import records
 
 from . import intervals, runs
 
-__all__ = ["pairs", "compare", "verdict", "markdown", "main"]
+__all__ = ["pairs", "compare", "verdict", "markdown", "figure", "main"]
 
 ANGLES = ("peak", "critical", "end")
 
@@ -133,6 +134,31 @@ def markdown(rows: list[dict], labels=("A", "B")) -> str:
     return "\n".join(out) + "\n"
 
 
+def figure(a: list[dict], b: list[dict], labels=("A", "B")):
+    """Per cell (a row), each pair's stress ratio q/p and volumetric strain against the loading
+    variable: scene A solid, B dashed, one colour per pair; the end of a run that met the
+    critical criterion marked with a dot."""
+    from analysis.figures import plt  # matplotlib only where a figure is drawn
+    cells: dict[tuple, list[tuple[dict, dict]]] = {}
+    for ra, rb in pairs(a, b):
+        cells.setdefault(_cell(ra), []).append((ra, rb))
+    fig, axes = plt.subplots(len(cells), 2, figsize=(11, 3.8 * len(cells)), squeeze=False)
+    for row, ((shape, stress, n), ps) in zip(axes, sorted(cells.items())):
+        for k, pair in enumerate(ps):
+            for run, style, label in zip(pair, ("-", "--"), labels):
+                h = run["history"]
+                for ax, col in zip(row, ("stress_ratio", "eps_v")):
+                    ax.plot(h["x"], h[col], style, color=f"C{k % 10}", lw=0.8, label=f"{label} {run['name']}")
+                    if run["summary"].get("critical_reached"):
+                        ax.plot(h["x"][-1], h[col][-1], "o", color=f"C{k % 10}", ms=4)
+        row[0].set(xlabel="axial strain", ylabel="q/p", title=f"{shape}, {stress / 1e3:g} kPa, {n} particles")
+        row[1].set(xlabel="axial strain", ylabel="volumetric strain (compression > 0)",
+                   title=f"{labels[0]} solid, {labels[1]} dashed; dot: critical criterion met")
+        row[0].legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    return fig
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m analysis.scenes", description=__doc__.splitlines()[0])
     ap.add_argument("runs_a", help="the first scene's run folders (e.g. results/studies/size_2d/runs)")
@@ -155,6 +181,7 @@ def main(argv=None) -> int:
                        f"gives the critical values: the one where more runs met the criterion; on a tie {B} if the "
                        f"paired critical difference is resolved, else {A} (`analysis/scenes.py`).\n\n"
                        + markdown(rows, (A, B)))
+    records.write_figure(out / "fig_scenes.png", figure(ra, rb, (A, B)), "analysis/scenes.py")
     used = [Path(d) / r["name"] / "summary.json" for d, rs in ((a.runs_a, ra), (a.runs_b, rb)) for r in rs]
     records.write_json(out / "scenes_provenance.json", records.provenance(used, {"runs_a": a.runs_a, "runs_b": a.runs_b,
                                                                                  "labels": [A, B]}))

@@ -64,3 +64,4 @@ def test_too_few_critical_pairs_decide_nothing_and_the_command_writes_its_table(
     text = (tmp_path / "out" / "scenes.md").read_text()
     assert "| seed2_rhombus | 1600 | 800 | 1 | 1 / 1 |" in text and "undecided" in text
     assert json.loads((tmp_path / "out" / "scenes.json").read_text())["labels"] == ["walls", "cell"]
+    assert (tmp_path / "out" / "fig_scenes.png").stat().st_size > 10_000
