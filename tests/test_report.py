@@ -36,6 +36,16 @@ def test_a_chunked_study_shows_its_cells_and_its_size_verdicts(tmp_path):
             "seed2_circular at 1600 kPa: not converged") in text
 
 
+def test_the_scene_comparison_shows_which_scene_gives_the_critical_values(tmp_path):
+    study = tmp_path / "studies" / "walls_vs_periodic"
+    study.mkdir(parents=True)
+    cell = {"shape": "seed2_rhombus", "confining_stress_pa": 1.6e6, "particles": 800, "pairs": 3,
+            "critical_runs_a": 1, "critical_mean_a": 23.1, "critical_half_width_a": float("inf"),
+            "critical_runs_b": 3, "critical_mean_b": 25.04, "critical_half_width_b": 1.26, "verdict": "cell"}
+    (study / "scenes.json").write_text(json.dumps({"labels": ["walls", "cell"], "cells": [cell]}))
+    assert ("seed2_rhombus 1600 kPa n800: walls 1/3 23.1, cell 3/3 25.0 +- 1.3 -> cell") in report.report(tmp_path)
+
+
 def _strings(obj):
     if isinstance(obj, dict):
         for k, v in obj.items():
