@@ -109,13 +109,15 @@ def write_readme_block(readme: Path, folder: Path = FOLDER) -> bool:
     return new != text
 
 
-def load_study(table_dir: str | Path) -> list[dict]:
+def load_study(table_dir: str | Path, only: str | None = None) -> list[dict]:
     """The runs of a table with their ``analysis`` rows (columns as arrays) and ``analysis_summary``.
 
     Parameters
     ----------
     table_dir : str or pathlib.Path
         A table's folder of run folders, each analysed (``scripts/analyze``).
+    only : str, optional
+        A regular expression: the runs whose folder name matches it (:func:`analysis.runs.folders`).
 
     Returns
     -------
@@ -129,7 +131,7 @@ def load_study(table_dir: str | Path) -> list[dict]:
         A run without ``analysis.csv`` (named, with the fix).
     """
     out = []
-    for run in runs.load_table(table_dir):
+    for run in runs.load_table(table_dir, only):
         folder = Path(table_dir) / run["name"]
         if not (folder / "analysis.csv").is_file():
             raise runs.RunError(f"{folder}: analysis.csv is missing; run scripts/analyze {folder}")
@@ -220,8 +222,9 @@ def main(name: str, doc: str, build, argv=None, extra_inputs=()) -> int:
     ap = argparse.ArgumentParser(prog=f"python -m analysis.fig_{name}", description=doc.splitlines()[0])
     ap.add_argument("table_dir")
     ap.add_argument("--out", required=True)
+    ap.add_argument("--only", default=None, metavar="REGEX", help="the runs whose folder name matches REGEX")
     a = ap.parse_args(argv)
-    study = load_study(a.table_dir)
+    study = load_study(a.table_dir, a.only)
     fig, rows = build(study)
     out = Path(a.out)
     png = records.write_figure(out / f"fig_{name}.png", fig, f"analysis/fig_{name}.py")
@@ -243,8 +246,13 @@ def _registry_main(argv=None) -> int:
     g.add_argument("--names", metavar="SCENE", help="print the figures of SCENE's studies, one a line")
     g.add_argument("--names-for", metavar="TABLE_DIR", help="the same, for the scene that made TABLE_DIR's runs")
     g.add_argument("--readme", metavar="README", help="rewrite README's table of study figures")
+    g.add_argument("--runs-of", metavar="TABLE_DIR", help="print TABLE_DIR's run folders (with --only: those matching), one a line")
+    ap.add_argument("--only", default=None, metavar="REGEX", help="with --runs-of: the run folders whose name matches REGEX")
     a = ap.parse_args(argv)
     try:
+        if a.runs_of:
+            print("\n".join(str(p) for p in runs.folders(a.runs_of, a.only)))
+            return 0
         if a.readme:
             print("changed" if write_readme_block(Path(a.readme)) else "unchanged", file=sys.stderr)
             return 0

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -59,12 +60,15 @@ def load(folder: str | Path) -> dict:
     return out
 
 
-def folders(root: str | Path) -> list[Path]:
-    """The run folders under ``root`` (one table: those with a ``params.json``), sorted by name."""
+def folders(root: str | Path, only: str | None = None) -> list[Path]:
+    """The run folders under ``root`` (one table: those with a ``params.json``), sorted by name;
+    with ``only``, those whose name matches that regular expression (``re.search``)."""
     root = Path(root)
-    found = sorted(p for p in root.iterdir() if (p / "params.json").is_file()) if root.is_dir() else []
+    found = sorted(p for p in root.iterdir() if (p / "params.json").is_file()
+                   and (not only or re.search(only, p.name))) if root.is_dir() else []
     if not found:
-        raise RunError(f"{root}: no run folders; run the table first (scripts/batch TABLE SCENE.py)")
+        raise RunError(f"{root}: no run folders{f' matching {only!r}' if only else ''}; run the table first "
+                       "(scripts/batch TABLE SCENE.py)")
     return found
 
 
@@ -83,9 +87,10 @@ def describe(run: dict) -> dict:
     return {k: p[k] for k in ("scene", "kind", "confining_stress_pa", "shape", "seed")}
 
 
-def load_table(root: str | Path) -> list[dict]:
-    """Every run folder under ``root`` (one table), sorted by name; the first faulty one raises."""
-    return [load(p) for p in folders(root)]
+def load_table(root: str | Path, only: str | None = None) -> list[dict]:
+    """Every run folder under ``root`` (one table; ``only``: :func:`folders`), sorted by name; the
+    first faulty one raises."""
+    return [load(p) for p in folders(root, only)]
 
 
 def load_each(root: str | Path) -> tuple[list[dict], list[dict]]:

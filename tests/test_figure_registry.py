@@ -54,3 +54,17 @@ def test_an_unknown_scene_is_named():
     res = subprocess.run([sys.executable, "-m", "analysis.figures", "--names", "triaxial"], cwd=REPO,
                          capture_output=True, text=True)
     assert res.returncode == 2 and "no figure applies to scene 'triaxial'" in res.stderr and "biaxial" in res.stderr
+
+
+def test_only_selects_the_run_folders_by_name(tmp_path):
+    """scripts/figures --only: the runs whose name matches, listed by analysis.figures --runs-of
+    (a run still going, without its summary, is left out rather than stopping the figures)."""
+    for name in ("rhombus_n400_seed1", "rhombus_n800_seed1", "rhombus_n800_seed2"):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "params.json").write_text("{}")
+    res = subprocess.run([sys.executable, "-m", "analysis.figures", "--runs-of", str(tmp_path), "--only", "_n800_"],
+                         capture_output=True, text=True, cwd=REPO, timeout=60)
+    assert res.returncode == 0 and res.stdout.split() == [str(tmp_path / f"rhombus_n800_seed{k}") for k in (1, 2)]
+    res = subprocess.run([sys.executable, "-m", "analysis.figures", "--runs-of", str(tmp_path), "--only", "_n1600_"],
+                         capture_output=True, text=True, cwd=REPO, timeout=60)
+    assert res.returncode == 2 and "no run folders matching '_n1600_'" in res.stderr
