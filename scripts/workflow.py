@@ -106,9 +106,10 @@ def steps(full: bool) -> list[Step]:
         out += [
             *study("seed2_reduced", "biaxial.py", [LIB2D], 420),
             *study("seed1_reduced", "direct_shear.py", [SEA], 1200),
-            *study("seed2_biaxial", "biaxial.py", [LIB2D], 8.3 * 3600),  # results/numerics/cost.json
+            # the paper-scale studies at the converged settings (issue 13): cluster jobs (README's prices)
+            *study("seed2_paper", "biaxial.py", [LIB2D], 200 * 3600),  # study-chunk's estimate x 1.3, measured
             *study("seed1_direct_shear", "direct_shear.py",
-                   [SEA, "results/clumps/library_3d/river/*.npz"], 250 * 3600),  # README: a cluster job
+                   [SEA, "results/clumps/library_3d/river/*.npz"], 1250 * 3600),
             # the converged-results series run in chunks whose outputs are committed (studies/chunks.py): a
             # stopped workflow, or another session, continues with the lines not yet collected
             Step("size_2d", [["scripts/study-chunk", "yade_cases/tables/size_2d.table", "yade_cases/biaxial.py",
