@@ -337,8 +337,6 @@ class Scene:
             O.engines = self.start(meta)
             find(GlobalStiffnessTimeStepper).timestepSafetyCoefficient = self.P["safety"]
             find(NewtonIntegrator).damping = self.P["damping"]
-        else:
-            self.resume_servo()
         self.bind()
         self.energy = measure.Energy(run.state.setdefault("energy", {}), find(self.CONTROLLER), self.prescribed(),
                                      work_sign=self.WORK_SIGN)
@@ -346,7 +344,10 @@ class Scene:
         bench = int(os.environ.get("YADE_CASES_BENCHMARK", "0"))
         if bench:
             self.benchmark(bench)
-        self.go_until_paused()
+        if run.resumed:  # once bound: the step may be one of the runners' (tick), even the last
+            self.resume_servo()
+        if not run.finished:
+            self.go_until_paused()
         sys.exit(run.exit_code)
 
     def resume_servo(self) -> None:
