@@ -116,8 +116,11 @@ def markdown(rows: list[dict], labels=("A", "B")) -> str:
         return "-" if not math.isfinite(m) else (f"{m:.1f} +- {h:.1f}" if math.isfinite(h) else f"{m:.1f}")
 
     def d(r, w):
-        return "-" if not math.isfinite(r[f"{w}_diff"]) else \
-            f"{r[f'{w}_diff']:+.1f} [{r[f'{w}_diff_low']:+.1f}, {r[f'{w}_diff_high']:+.1f}]"
+        if not math.isfinite(r[f"{w}_diff"]):
+            return "-"
+        if not math.isfinite(r[f"{w}_diff_low"]):  # one pair: no interval
+            return f"{r[f'{w}_diff']:+.1f}"
+        return f"{r[f'{w}_diff']:+.1f} [{r[f'{w}_diff_low']:+.1f}, {r[f'{w}_diff_high']:+.1f}]"
     A, B = labels
     out = [f"| shape | sigma (kPa) | particles | pairs | critical reached {A} / {B} | peak {A} | peak {B} | "
            f"peak {B} - {A} | critical {A} | critical {B} | critical {B} - {A} [pairs] | end {A} | end {B} | "
