@@ -13,12 +13,14 @@ met the criterion.
 
 Which scene gives the cell's critical-state values (:func:`verdict`):
 
-1. the one in which more runs met the criterion;
-2. on a tie, B (the cell, free of the walls' boundary layers) when the paired critical difference
+1. ``neither`` when in neither scene the criterion held in at least half of the runs: at this
+   size it is met by chance (the slope noise of small samples), and a larger size must decide;
+2. else the one in which more runs met the criterion;
+3. on a tie, B (the cell, free of the walls' boundary layers) when the paired critical difference
    is resolved (its interval excludes zero): the walls' value is then biased by their boundary;
-3. else A (the walls): the same value within the interval, at the lower cost.
+4. else A (the walls): the same value within the interval, at the lower cost.
 
-Fewer than two pairs that both met the criterion decide nothing (``undecided``). Writes
+On a tie, fewer than two pairs that both met the criterion decide nothing (``undecided``). Writes
 ``DIR/scenes.csv``, ``scenes.md``, ``scenes.json``, ``fig_scenes.png`` (each pair's stress ratio and
 volumetric strain against the axial strain) and ``scenes_provenance.json``.
 """
@@ -58,7 +60,10 @@ def _angle(summary: dict, which: str) -> float:
 
 
 def verdict(row: dict, labels=("A", "B")) -> str:
-    """The scene that gives a cell's critical-state values (module docstring), or ``undecided``."""
+    """The scene that gives a cell's critical-state values (module docstring), ``neither`` or
+    ``undecided``."""
+    if 2 * max(row["critical_runs_a"], row["critical_runs_b"]) < row["pairs"]:
+        return "neither"
     if row["critical_pairs"] < 2 and row["critical_runs_a"] == row["critical_runs_b"]:
         return "undecided"
     if row["critical_runs_a"] != row["critical_runs_b"]:
@@ -181,7 +186,8 @@ def main(argv=None) -> int:
                        f"Runs of the same description paired (same seed, shape, size and stress). Angles in degrees: "
                        f"mean over the seeds +- the 95 % t-interval's half-width; differences {B} - {A} per seed with "
                        f"their 95 % interval; the critical angle over the runs that met the criterion. Which scene "
-                       f"gives the critical values: the one where more runs met the criterion; on a tie {B} if the "
+                       f"gives the critical values: neither when in neither the criterion held in half of the runs "
+                       f"(met by chance at this size); else the one where more runs met it; on a tie {B} if the "
                        f"paired critical difference is resolved, else {A} (`analysis/scenes.py`).\n\n"
                        + markdown(rows, (A, B)))
     records.write_figure(out / "fig_scenes.png", figure(ra, rb, (A, B)), "analysis/scenes.py")

@@ -60,6 +60,7 @@ def test_too_few_critical_pairs_decide_nothing_and_the_command_writes_its_table(
     run(cell, "r2", 2, 40.0, 25.0)
     (row,) = scenes.compare(load(walls), load(cell))
     assert row["pairs"] == 1 and row["verdict"] == "undecided" and math.isinf(row["critical_half_width_a"])
+    assert scenes.verdict({**row, "pairs": 3}) == "neither"  # 1 of 3 in each: met by chance
     assert scenes.main([str(walls), str(cell), "--out", str(tmp_path / "out")]) == 0
     text = (tmp_path / "out" / "scenes.md").read_text()
     assert "| seed2_rhombus | 1600 | 800 | 1 | 1 / 1 |" in text and "undecided" in text
