@@ -85,7 +85,7 @@ def resolved(a: dict, b: dict, which: str = "peak") -> bool:
 
 def markdown(rows: list[dict]) -> str:
     """The table as Markdown: angle +- 95 % half-width, and how many runs gave each."""
-    fmt = lambda m, h: "-" if not math.isfinite(m) else (f"{m:.1f} +- {h:.1f}" if math.isfinite(h) else f"{m:.1f}")  # noqa: E731
+    fmt = intervals.pm
     out = ["| shape | sigma (kPa) | runs | particles | I | peak (deg) | critical (deg) [runs reached] | end window (deg) |",
            "|---|---|---|---|---|---|---|---|"]
     for r in rows:

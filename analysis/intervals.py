@@ -19,7 +19,7 @@ import math
 import numpy as np
 from scipy import stats
 
-__all__ = ["t_quantile", "half_width", "mean_interval", "paired_difference"]
+__all__ = ["t_quantile", "half_width", "mean_interval", "paired_difference", "pm"]
 
 
 def t_quantile(dof: float, level: float = 0.95) -> float:
@@ -121,3 +121,11 @@ def paired_difference(a, b, level: float = 0.95) -> dict:
     if a.shape != b.shape:
         raise ValueError(f"paired values of different lengths: {a.size} and {b.size}")
     return mean_interval(a - b, level)
+
+
+def pm(mean: float, half_width: float) -> str:
+    """A value and its half-width as the study tables write them: ``m +- h`` (one decimal), ``m``
+    alone when the half-width is not finite (one run), ``-`` when the value is not."""
+    if not math.isfinite(mean):
+        return "-"
+    return f"{mean:.1f} +- {half_width:.1f}" if math.isfinite(half_width) else f"{mean:.1f}"

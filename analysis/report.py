@@ -19,6 +19,8 @@ from pathlib import Path
 
 from shapes import records
 
+from . import intervals
+
 RESULTS = Path("results")
 SECTIONS = [("2D characterisation of the bundled grains", "characterize_2d"), ("Seed 2's eight shapes", "seed2_shapes"),
             ("Clumps", "clumps"), ("3D grains synthesised from the 2D statistics", "synthesis"),
@@ -81,13 +83,6 @@ def _num(v, fmt="{:.1f}") -> str:
     return "-" if math.isnan(x) else fmt.format(x)
 
 
-def _pm(mean: float, half_width: float) -> str:
-    """An angle +- its 95 % half-width (degrees), as the headline tables write it."""
-    if not math.isfinite(mean):
-        return "-"
-    return f"{mean:.1f} +- {half_width:.1f}" if math.isfinite(half_width) else f"{mean:.1f}"
-
-
 def headlines(results: Path) -> dict[str, list[str]]:
     """Markdown lines of headline numbers per section (what exists of them).
 
@@ -143,8 +138,8 @@ def headlines(results: Path) -> dict[str, list[str]]:
         out["studies"] += ["", f"{a} against {b} ({sc.parent.name}/scenes.md, fig_scenes.png), critical criterion met "
                            f"and critical angle +- 95 %, values from: " + "; ".join(
                                f"{c['shape']} {c['confining_stress_pa'] / 1e3:g} kPa n{c['particles']}: {a} "
-                               f"{c['critical_runs_a']}/{c['pairs']} {_pm(c['critical_mean_a'], c['critical_half_width_a'])}, "
-                               f"{b} {c['critical_runs_b']}/{c['pairs']} {_pm(c['critical_mean_b'], c['critical_half_width_b'])}"
+                               f"{c['critical_runs_a']}/{c['pairs']} {intervals.pm(c['critical_mean_a'], c['critical_half_width_a'])}, "
+                               f"{b} {c['critical_runs_b']}/{c['pairs']} {intervals.pm(c['critical_mean_b'], c['critical_half_width_b'])}"
                                f" -> {c['verdict']}" for c in d["cells"])]
     if out["studies"]:
         out["studies"].insert(0, "Peak / critical-state friction angle (degrees) of each run; * the critical state was "

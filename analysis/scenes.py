@@ -35,7 +35,7 @@ from shapes import records
 
 from . import intervals, runs
 
-__all__ = ["pairs", "compare", "verdict", "markdown", "figure", "main"]
+__all__ = ["pairs", "cells_of", "compare", "verdict", "markdown", "figure", "main"]
 
 ANGLES = ("peak", "critical", "end")
 
@@ -48,9 +48,15 @@ def pairs(a: list[dict], b: list[dict]) -> list[tuple[dict, dict]]:
     return [(da[k], db[k]) for k in sorted(set(da) & set(db))]
 
 
-def _cell(run: dict) -> tuple:
-    d = runs.describe(run)
-    return d["shape"], float(d["confining_stress_pa"]), int(run["summary"].get("n_particles", 0))
+def cells_of(a: list[dict], b: list[dict]) -> dict[tuple, list[tuple[dict, dict]]]:
+    """The :func:`pairs` grouped by cell: (shape, confining stress in Pa, particles) -> pairs,
+    sorted by cell."""
+    cells: dict[tuple, list[tuple[dict, dict]]] = {}
+    for ra, rb in pairs(a, b):
+        d = runs.describe(ra)
+        key = d["shape"], float(d["confining_stress_pa"]), int(ra["summary"].get("n_particles", 0))
+        cells.setdefault(key, []).append((ra, rb))
+    return dict(sorted(cells.items()))
 
 
 def _angle(summary: dict, which: str) -> float:
@@ -91,11 +97,8 @@ def compare(a: list[dict], b: list[dict], labels=("A", "B")) -> list[dict]:
         ``<angle>_diff``, ``<angle>_diff_low``, ``<angle>_diff_high`` and ``critical_pairs``;
         and ``verdict``.
     """
-    cells: dict[tuple, list[tuple[dict, dict]]] = {}
-    for ra, rb in pairs(a, b):
-        cells.setdefault(_cell(ra), []).append((ra, rb))
     out = []
-    for (shape, stress, n), ps in sorted(cells.items()):
+    for (shape, stress, n), ps in cells_of(a, b).items():
         row = {"shape": shape, "confining_stress_pa": stress, "particles": n, "pairs": len(ps)}
         for side, k in (("a", 0), ("b", 1)):
             s = [p[k]["summary"] for p in ps]
@@ -117,8 +120,7 @@ def compare(a: list[dict], b: list[dict], labels=("A", "B")) -> list[dict]:
 
 def markdown(rows: list[dict], labels=("A", "B")) -> str:
     """The comparison as Markdown: each scene's angles +- 95 % half-widths and the paired differences."""
-    def f(m, h):
-        return "-" if not math.isfinite(m) else (f"{m:.1f} +- {h:.1f}" if math.isfinite(h) else f"{m:.1f}")
+    f = intervals.pm
 
     def d(r, w):
         if not math.isfinite(r[f"{w}_diff"]):
@@ -147,11 +149,9 @@ def figure(a: list[dict], b: list[dict], labels=("A", "B")):
     variable: scene A solid, B dashed, one colour per pair; the end of a run that met the
     critical criterion marked with a dot."""
     from analysis.figures import plt  # matplotlib only where a figure is drawn
-    cells: dict[tuple, list[tuple[dict, dict]]] = {}
-    for ra, rb in pairs(a, b):
-        cells.setdefault(_cell(ra), []).append((ra, rb))
+    cells = cells_of(a, b)
     fig, axes = plt.subplots(len(cells), 2, figsize=(11, 3.8 * len(cells)), squeeze=False)
-    for row, ((shape, stress, n), ps) in zip(axes, sorted(cells.items())):
+    for row, ((shape, stress, n), ps) in zip(axes, cells.items()):
         for k, pair in enumerate(ps):
             for run, style, label in zip(pair, ("-", "--"), labels):
                 h = run["history"]

@@ -345,3 +345,68 @@ def criterion_of(params: dict, kind: str) -> dict:
 def summarise_history(history: dict, kind: str, **criterion) -> dict:
     """:func:`summarise` of a history (column name -> (n,) values) with the generic columns."""
     return summarise(history["x"], history["stress_ratio"], volume_column(history, kind), kind, **criterion)
+
+
+def slope_noise(history: dict, kind: str, span: float = CRITICAL_SPAN, x_from: float = 0.15, **criterion) -> dict:
+    """How the criterion's window slopes scatter late in a test: past ``x_from``, over every
+    window of ``span`` (:func:`window_slopes`), the standard deviation of the mobilised ratio's
+    and the volume's slopes and the share of windows where both lie below the thresholds
+    (``ratio_rate``, ``volume_rate``: :func:`criterion_of`'s keys, default this module's).
+
+    Parameters
+    ----------
+    history : dict
+        Column name -> (n,) values with the generic columns.
+    kind : str
+        ``biaxial`` or ``shear``.
+    span, x_from : float
+        Window length and where the windows may start, in x's unit.
+
+    Returns
+    -------
+    dict
+        ``ratio_sd`` (the mobilised ratio's standard deviation past ``x_from``), ``windows``
+        (count), ``ratio_slope_sd`` and ``volume_slope_sd`` (per unit x), their thresholds, and
+        ``share_below`` (0-1); NaN with no window.
+    """
+    x = np.asarray(history["x"], float)
+    ratio_rate = criterion.get("ratio_rate", CRITICAL_RATIO_RATE)
+    volume_rate = criterion.get("volume_rate", CRITICAL_VOLUME_RATE[kind])
+    sr, start = window_slopes(x, history["stress_ratio"], span=span)
+    sv, _ = window_slopes(x, volume_column(history, kind), span=span)
+    ok = np.isfinite(sr) & np.isfinite(sv) & (x[start] >= x_from)
+    n = int(ok.sum())
+    late = x >= x_from
+    return {"ratio_sd": float(np.std(np.asarray(history["stress_ratio"], float)[late])) if late.any() else math.nan,
+            "windows": n, "ratio_slope_sd": float(np.std(sr[ok])) if n else math.nan, "ratio_rate": ratio_rate,
+            "volume_slope_sd": float(np.std(sv[ok])) if n else math.nan, "volume_rate": volume_rate,
+            "share_below": float(np.mean((np.abs(sr[ok]) < ratio_rate) & (np.abs(sv[ok]) < volume_rate))) if n else math.nan}
+
+
+def _noise_main(argv=None) -> int:
+    """``python -m analysis.strength RUNS_DIR... [--spans 0.05 0.1 0.2] [--from 0.15]``: print
+    :func:`slope_noise` of every finished run under each folder, one line per run and span."""
+    import argparse
+    from . import runs
+    ap = argparse.ArgumentParser(prog="python -m analysis.strength", description=_noise_main.__doc__.splitlines()[0])
+    ap.add_argument("runs_dirs", nargs="+", help="folders of run folders (results/studies/<table>/runs)")
+    ap.add_argument("--spans", nargs="+", type=float, default=[CRITICAL_SPAN, 2 * CRITICAL_SPAN, 4 * CRITICAL_SPAN])
+    ap.add_argument("--from", dest="x_from", type=float, default=0.15, help="windows start past this x (default 0.15)")
+    a = ap.parse_args(argv)
+    print("run, span, q/p sd, windows, q/p slope sd (threshold), volume slope sd (threshold), share of windows below both")
+    for root in a.runs_dirs:
+        for r in runs.load_each(root)[0]:
+            if r["summary"].get("status") != "done":
+                continue
+            kind = runs.kind(r)
+            crit = criterion_of(r["params"], kind)
+            for span in a.spans:
+                s = slope_noise(r["history"], kind, span, a.x_from, ratio_rate=crit["ratio_rate"], volume_rate=crit["volume_rate"])
+                print(f"{root}/{r['name']}, {span:g}, {s['ratio_sd']:.3f}, {s['windows']}, {s['ratio_slope_sd']:.3f} ({s['ratio_rate']:g}), "
+                      f"{s['volume_slope_sd']:.4f} ({s['volume_rate']:.4f}), {s['share_below']:.3f}")
+    return 0
+
+
+if __name__ == "__main__":
+    import sys
+    sys.exit(_noise_main())

@@ -108,3 +108,21 @@ def test_critical_window_keeps_its_index_form():
     assert reached and b == len(e1) and 130 < a < 160
     a, b, reached = strength.critical_window(e1, m, ev, rate=1e-9, width=30)  # only an exactly flat end holds: this one
     assert reached and b == len(e1)
+
+
+def test_slope_noise_of_constructed_histories():
+    """A level history has no slope scatter and every window below the thresholds; a steady ramp
+    has no scatter either and no window below; noise on a level history scatters the slopes."""
+    from analysis import strength
+    x = np.linspace(0, 0.4, 401)
+    level = {"x": x, "stress_ratio": np.full_like(x, 0.4), "eps_v": np.zeros_like(x)}
+    s = strength.slope_noise(level, "biaxial", span=0.05)
+    assert s["windows"] == int(np.sum(x[:-50] >= 0.15 - 1e-12)) and s["ratio_slope_sd"] == pytest.approx(0, abs=1e-9)
+    assert s["share_below"] == 1.0
+    ramp = dict(level, stress_ratio=0.4 + 0.5 * x)
+    r = strength.slope_noise(ramp, "biaxial", span=0.05)
+    assert r["ratio_slope_sd"] == pytest.approx(0, abs=1e-9) and r["share_below"] == 0.0
+    noisy = dict(level, stress_ratio=0.4 + 0.03 * np.random.default_rng(1).standard_normal(x.size))
+    n = strength.slope_noise(noisy, "biaxial", span=0.05)
+    # white noise of sd 0.03 on 51 points 0.001 apart: slope sd = 0.03 / sqrt(sum (x - xbar)^2) = 0.28
+    assert n["ratio_slope_sd"] == pytest.approx(0.03 / np.sqrt(np.sum((x[:51] - x[:51].mean()) ** 2)), rel=0.25)
