@@ -252,7 +252,7 @@ def summary(run: dict, rows: list[dict], x_hist: np.ndarray) -> dict:
     """
     h = run["history"]
     vol = strength.volume_column(h, kind(run))
-    base = strength.summarise(x_hist, h["stress_ratio"], vol, kind(run), **strength.criterion_of(run["params"], kind(run)))
+    base = strength.summarise(x_hist, h["stress_ratio"], vol, kind(run), **runs.criterion(run))
     windows = {}
     for width in (0.05, 0.1, 0.2):
         for rate in (0.005, 0.01, 0.02):
@@ -287,17 +287,36 @@ def summary(run: dict, rows: list[dict], x_hist: np.ndarray) -> dict:
             "n_snapshots": len(rows)}
 
 
+def rejudge(folder: str | Path) -> dict:
+    """Rewrite a finished run's ``summary.json`` judged again under the current critical-state
+    criterion (:func:`analysis.strength.rejudged`); returns the new summary. An unfinished run
+    (``interrupted``) is refused: its summary is rewritten when it ends."""
+    folder = Path(folder)
+    run = runs.load(folder)
+    if str(run["summary"]["status"]).startswith("interrupted"):
+        raise runs.RunError(f"{folder}: the run is interrupted; finish it (rerun its table line) before --rejudge")
+    new = strength.rejudged(run["summary"], run["history"], kind(run))
+    records.write_json(folder / "summary.json", new)
+    return new
+
+
 def main(argv=None) -> int:
     """Exit status: 0 when every run folder was analysed, 1 when some failed (each fails alone:
     listed on stderr and in ``failures.csv``, the others analysed)."""
     ap = argparse.ArgumentParser(prog="scripts/analyze", description=__doc__.splitlines()[0])
     ap.add_argument("run_dirs", nargs="+")
     ap.add_argument("--failures", help="the failures' list (default: failures.csv in the run folders' common parent)")
+    ap.add_argument("--rejudge", action="store_true",
+                    help="first judge the critical state again from the history under the current criterion "
+                         "(analysis.strength's defaults) and rewrite summary.json (the loading's criterion is kept "
+                         "as critical_criterion_loaded)")
     a = ap.parse_args(argv)
     folders = [Path(f) for f in a.run_dirs]
     failures = []
     for folder in folders:
         try:
+            if a.rejudge:
+                rejudge(folder)
             rows, summ = analyze_run(folder)
         except (runs.RunError, snapshot.SnapshotError) as err:
             failures.append({"item": str(folder), "reason": str(err)})

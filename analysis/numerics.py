@@ -64,7 +64,7 @@ def outputs(folder: Path) -> dict:
         records.write_json(folder / "analysis.json", summ)
     a = json.loads((folder / "analysis.json").read_text())
     peak = a["at_peak"]
-    st = strength.summarise_history(run["history"], runs.kind(run), **strength.criterion_of(run["params"], runs.kind(run)))
+    st = strength.summarise_history(run["history"], runs.kind(run), **runs.criterion(run))
     return {"peak_friction_deg": st["peak_friction_deg"], "end_friction_deg": st["end_friction_deg"],
             "dilation_deg": st["dilation_deg"], "a_c_at_peak": peak["a_c"],
             "sff_residual_at_peak": peak["sff_exact"] - peak["stress_ratio_contacts"],

@@ -142,7 +142,7 @@ def read_cases(root: Path) -> list[dict]:
         s = json.loads(p.read_text()) if p.is_file() else {}
         if s.get("status") == "done":
             run = runs.load(folder)
-            st = strength.summarise_history(run["history"], runs.kind(run), **strength.criterion_of(run["params"], runs.kind(run)))
+            st = strength.summarise_history(run["history"], runs.kind(run), **runs.criterion(run))
             out.append({"shape": c["shape"], "seed": int(c["seed"]), "inertial": float(c["setting"]),
                         **{k: float(st[k]) for k in OUTPUTS}, "critical_reached": bool(st["critical_reached"]),
                         "x_end": float(run["history"]["x"][-1]),

@@ -14,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from analysis import strength
+
 
 class RunError(ValueError):
     """A run folder that is missing a file or unfinished (names the folder and the fix)."""
@@ -79,6 +81,16 @@ def kind(run: dict) -> str:
     except KeyError:
         raise RunError(f"{run['name']}: params.json has no 'kind' (a run folder made before the scenes described "
                        "themselves); rerun its table line") from None
+
+
+def criterion(run: dict) -> dict:
+    """The critical-state criterion the run's summary was judged under (its ``critical_criterion``:
+    the loading's, or the one of ``scripts/analyze --rejudge``), as keyword arguments of
+    :func:`analysis.strength.critical_state`; the loading's (``params.json``) when the summary has none."""
+    c = run["summary"].get("critical_criterion")
+    if isinstance(c, dict) and {"span", "ratio_rate", "volume_rate"} <= set(c):
+        return {k: float(c[k]) for k in ("span", "ratio_rate", "volume_rate")}
+    return strength.criterion_of(run["params"], kind(run))
 
 
 def describe(run: dict) -> dict:

@@ -12,7 +12,7 @@ tau / sigma_n (direct shear); ``volume`` is the volumetric strain (biaxial, cont
 or the vertical displacement / L (direct shear, dilation positive).
 
 Critical state (:func:`critical_state`): the test ends in a stretch, at least
-:data:`CRITICAL_SPAN` of x long, over which the least-squares slopes
+:data:`CRITICAL_SPAN` of x long (per kind), over which the least-squares slopes
 of the mobilised ratio and of the volume against x are both below their thresholds in magnitude
 (:data:`CRITICAL_RATIO_RATE`, :data:`CRITICAL_VOLUME_RATE`). The critical values are the means
 over the longest such final stretch. A test that does not end so has no critical values (NaN);
@@ -27,11 +27,16 @@ import numpy as np
 
 from analysis import loading
 
-#: Shortest stretch of x over which the critical-state criterion must hold: 5 % axial strain
-#: (biaxial) or 5 % of the box length of shear displacement (direct shear).
-CRITICAL_SPAN = 0.05
-#: Largest |d mobilised / dx| at critical state (per unit x): over a 5 % window the ratio then
-#: drifts by less than 0.005, about 0.3 degrees of friction at 30 degrees.
+#: Shortest stretch of x over which the critical-state criterion must hold, per kind: 20 % axial
+#: strain (biaxial: the second half of a 40 % test) or 5 % of the box length of shear displacement
+#: (direct shear: a quarter of a 20 % travel). Biaxial 5 % windows were measured too short: on
+#: 800 particles their q/p slopes scatter by 0.6-2.0 (threshold 0.1), so the criterion held by
+#: chance; over 20 % the scatter is 0.02-0.10 (docs/methods.md, Section 10).
+CRITICAL_SPAN = {"biaxial": 0.2, "shear": 0.05}
+#: Largest |d mobilised / dx| at critical state (per unit x): over the window the ratio then
+#: drifts by less than 0.1 x span (biaxial 0.02 over 20 %, about 1.2 degrees of friction at 25
+#: degrees, so the window's mean is within about 0.6 degrees of its end; direct shear 0.005 over
+#: 5 % of L).
 CRITICAL_RATIO_RATE = 0.1
 #: Largest dilatancy angle (degrees) at critical state; sets :data:`CRITICAL_VOLUME_RATE`.
 CRITICAL_DILATANCY_DEG = 1.0
@@ -172,7 +177,7 @@ def window_slopes(x: np.ndarray, y: np.ndarray, span: float | None = None, width
     return out, start
 
 
-def critical_state(x, mobilised, volume, kind: str, span: float = CRITICAL_SPAN,
+def critical_state(x, mobilised, volume, kind: str, span: float | None = None,
                    ratio_rate: float = CRITICAL_RATIO_RATE, volume_rate: float | None = None,
                    width: int | None = None) -> dict:
     """Whether a test ends at critical state, where, and the values there (module docstring).
@@ -192,9 +197,9 @@ def critical_state(x, mobilised, volume, kind: str, span: float = CRITICAL_SPAN,
         the order of the test.
     kind : str
         ``"biaxial"`` or ``"shear"`` (the default ``volume_rate`` and the friction angles).
-    span : float
+    span : float, optional
         Shortest stretch of x (axial strain, or shear displacement / L) that must satisfy the
-        criterion.
+        criterion; default :data:`CRITICAL_SPAN` of the kind.
     ratio_rate : float
         Threshold on |d mobilised / dx| (per unit x).
     volume_rate : float, optional
@@ -217,6 +222,7 @@ def critical_state(x, mobilised, volume, kind: str, span: float = CRITICAL_SPAN,
     """
     x, m, v = (np.asarray(a, float) for a in (x, mobilised, volume))
     volume_rate = CRITICAL_VOLUME_RATE[kind] if volume_rate is None else float(volume_rate)
+    span = CRITICAL_SPAN[kind] if span is None else float(span)
     n = len(x)
     to_deg = lambda r: loading.friction_deg(r, kind)  # noqa: E731
     crit = {"span": float(span), "ratio_rate": float(ratio_rate), "volume_rate": volume_rate}
@@ -258,7 +264,7 @@ def critical_state(x, mobilised, volume, kind: str, span: float = CRITICAL_SPAN,
 
 
 def critical_window(x, mobilised, volume, rate: float | None = None, width: int | None = None,
-                    kind: str = "biaxial", span: float = CRITICAL_SPAN):
+                    kind: str = "biaxial", span: float | None = None):
     """Index bounds of :func:`critical_state`'s window: (start, stop, reached).
 
     Parameters
@@ -271,8 +277,8 @@ def critical_window(x, mobilised, volume, rate: float | None = None, width: int 
         Points of the shortest stretch instead of ``span``.
     kind : str
         ``"biaxial"`` or ``"shear"``.
-    span : float
-        Shortest stretch of x.
+    span : float, optional
+        Shortest stretch of x; default :data:`CRITICAL_SPAN` of the kind.
 
     Returns
     -------
@@ -337,7 +343,7 @@ def criterion_of(params: dict, kind: str) -> dict:
     """The critical-state criterion a run was loaded under (its ``params.json``): the keyword
     arguments of :func:`critical_state`, from ``critical_span``, ``critical_ratio_rate`` and
     ``critical_dilatancy_deg`` where the run set them, else this module's defaults."""
-    return {"span": float(params.get("critical_span", CRITICAL_SPAN)),
+    return {"span": float(params.get("critical_span", CRITICAL_SPAN[kind])),
             "ratio_rate": float(params.get("critical_ratio_rate", CRITICAL_RATIO_RATE)),
             "volume_rate": volume_rate_of(float(params.get("critical_dilatancy_deg", CRITICAL_DILATANCY_DEG)), kind)}
 
@@ -347,7 +353,32 @@ def summarise_history(history: dict, kind: str, **criterion) -> dict:
     return summarise(history["x"], history["stress_ratio"], volume_column(history, kind), kind, **criterion)
 
 
-def slope_noise(history: dict, kind: str, span: float = CRITICAL_SPAN, x_from: float = 0.15, **criterion) -> dict:
+def rejudged(summary: dict, history: dict, kind: str, **criterion) -> dict:
+    """A run's summary judged again from its history under ``criterion`` (the keyword arguments of
+    :func:`critical_state`; default this module's for the kind): the keys of :func:`summarise`
+    recomputed, the rest kept, and the criterion the run was loaded (and perhaps stopped) under
+    kept as ``critical_criterion_loaded`` (the first one, when judged again more than once).
+
+    Parameters
+    ----------
+    summary : dict
+        The run's ``summary.json``.
+    history : dict
+        Column name -> (n,) values with the generic columns.
+    kind : str
+        ``biaxial`` or ``shear``.
+
+    Returns
+    -------
+    dict
+        The new summary (``summary`` is not changed).
+    """
+    out = {**summary, **summarise_history(history, kind, **criterion)}
+    out["critical_criterion_loaded"] = summary.get("critical_criterion_loaded", summary.get("critical_criterion"))
+    return out
+
+
+def slope_noise(history: dict, kind: str, span: float | None = None, x_from: float = 0.15, **criterion) -> dict:
     """How the criterion's window slopes scatter late in a test: past ``x_from``, over every
     window of ``span`` (:func:`window_slopes`), the standard deviation of the mobilised ratio's
     and the volume's slopes and the share of windows where both lie below the thresholds
@@ -359,8 +390,10 @@ def slope_noise(history: dict, kind: str, span: float = CRITICAL_SPAN, x_from: f
         Column name -> (n,) values with the generic columns.
     kind : str
         ``biaxial`` or ``shear``.
-    span, x_from : float
-        Window length and where the windows may start, in x's unit.
+    span : float, optional
+        Window length in x's unit; default :data:`CRITICAL_SPAN` of the kind.
+    x_from : float
+        Where the windows may start, in x's unit.
 
     Returns
     -------
@@ -370,6 +403,7 @@ def slope_noise(history: dict, kind: str, span: float = CRITICAL_SPAN, x_from: f
         ``share_below`` (0-1); NaN with no window.
     """
     x = np.asarray(history["x"], float)
+    span = CRITICAL_SPAN[kind] if span is None else float(span)
     ratio_rate = criterion.get("ratio_rate", CRITICAL_RATIO_RATE)
     volume_rate = criterion.get("volume_rate", CRITICAL_VOLUME_RATE[kind])
     sr, start = window_slopes(x, history["stress_ratio"], span=span)
@@ -390,7 +424,7 @@ def _noise_main(argv=None) -> int:
     from . import runs
     ap = argparse.ArgumentParser(prog="python -m analysis.strength", description=_noise_main.__doc__.splitlines()[0])
     ap.add_argument("runs_dirs", nargs="+", help="folders of run folders (results/studies/<table>/runs)")
-    ap.add_argument("--spans", nargs="+", type=float, default=[CRITICAL_SPAN, 2 * CRITICAL_SPAN, 4 * CRITICAL_SPAN])
+    ap.add_argument("--spans", nargs="+", type=float, default=[0.05, 0.1, 0.2])
     ap.add_argument("--from", dest="x_from", type=float, default=0.15, help="windows start past this x (default 0.15)")
     a = ap.parse_args(argv)
     print("run, span, q/p sd, windows, q/p slope sd (threshold), volume slope sd (threshold), share of windows below both")

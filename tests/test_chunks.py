@@ -115,3 +115,17 @@ def test_until_done_runs_chunk_after_chunk_and_a_later_call_has_nothing_left(tmp
     t.write_text(t.read_text() + "d 800 0.4 1.6e6\n")  # a new line, and a batch that finishes nothing
     fail = True
     assert chunks.main(args + ["--until-done"]) == 1 and asked[-1] == [5]
+
+
+def test_collected_outputs_are_committed_and_run_folders_are_not(tmp_path):
+    """The repository's .gitignore must let git see a collected line (results/studies/<table>/runs/...)
+    and ignore the bulky run folders ($RUNS_ROOT defaults to runs/ at the top): a 'runs/' pattern
+    without its leading slash had kept every collected chunk out of the repository."""
+    import shutil
+    import subprocess
+    from shapes import records
+    shutil.copy(records.REPO / ".gitignore", tmp_path / ".gitignore")
+    subprocess.run(["git", "init", "-q", str(tmp_path)], check=True)
+    probe = ["results/studies/size_2d/runs/rhombus_1600kPa_n800_seed1/summary.json", "runs/size_2d/x/snap_000.yade"]
+    out = subprocess.run(["git", "-C", str(tmp_path), "check-ignore", "--no-index", *probe], capture_output=True, text=True)
+    assert out.stdout.split() == [probe[1]]

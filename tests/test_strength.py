@@ -18,7 +18,7 @@ def constructed_biaxial(n=301, end=0.3):
 
 def test_biaxial_summary_of_a_constructed_history():
     e1, m, ev = constructed_biaxial()
-    s = strength.summarise(e1, m, ev, "biaxial")
+    s = strength.summarise(e1, m, ev, "biaxial", span=0.05)  # the mechanism at a 5 % window
     assert s["peak_friction_deg"] == pytest.approx(30.0)  # asin(0.5)
     assert s["peak_at"] == pytest.approx(0.05)
     assert s["critical_reached"] and s["critical_reason"] == "reached"
@@ -36,7 +36,7 @@ def test_a_biaxial_test_still_dilating_at_its_end_has_no_critical_values():
     e1 = np.linspace(0, 0.4, 401)
     m = 0.45 - 0.05 * np.exp(-e1 / 0.05)  # the ratio has flattened (slope 1e-3 at the end)...
     ev = -0.1 * e1  # ...but the sample still dilates at 0.1 > 0.0355 (psi = 2.7 degrees)
-    s = strength.summarise(e1, m, ev, "biaxial")
+    s = strength.summarise(e1, m, ev, "biaxial", span=0.05)
     assert not s["critical_reached"] and "d volume/dx| = 0.1 " in s["critical_reason"]
     assert math.isnan(s["critical_friction_deg"]) and math.isnan(s["critical_ratio"])
     assert all(math.isnan(v) for v in s["critical_window"])
@@ -46,20 +46,35 @@ def test_a_biaxial_test_still_dilating_at_its_end_has_no_critical_values():
 
 def test_a_test_shorter_than_the_window_and_one_that_flattens_too_late():
     e1, m, ev = constructed_biaxial(n=41, end=0.04)
-    s = strength.summarise(e1, m, ev, "biaxial")
+    s = strength.summarise(e1, m, ev, "biaxial", span=0.05)
     assert not s["critical_reached"] and "less than the window" in s["critical_reason"]
+    e1, m, ev = constructed_biaxial(n=191, end=0.19)  # the default window, 20 %, is longer than the test
+    assert "less than the window 0.2" in strength.summarise(e1, m, ev, "biaxial")["critical_reason"]
     e1 = np.linspace(0, 0.3, 301)
-    s = strength.summarise(e1, np.minimum(e1, 0.27), 0 * e1, "biaxial")  # flat only over the last 0.03
+    s = strength.summarise(e1, np.minimum(e1, 0.27), 0 * e1, "biaxial", span=0.05)  # flat only over the last 0.03
     assert not s["critical_reached"] and "d ratio/dx| = 0.355 " in s["critical_reason"]  # the ramp over 0.25-0.27
 
 
 def test_the_thresholds_are_parameters():
     e1 = np.linspace(0, 0.4, 401)
     s = strength.summarise(e1, 0.4 + 0.05 * e1, 0 * e1, "biaxial")  # slope 0.05 < 0.1: reached
-    assert s["critical_reached"] and s["critical_criterion"] == {"span": 0.05, "ratio_rate": 0.1,
+    assert s["critical_reached"] and s["critical_criterion"] == {"span": 0.2, "ratio_rate": 0.1,
                                                                  "volume_rate": pytest.approx(0.035525, abs=1e-6)}
     assert not strength.summarise(e1, 0.4 + 0.05 * e1, 0 * e1, "biaxial", ratio_rate=0.04)["critical_reached"]
     assert not strength.summarise(e1, 0.4 + 0 * e1, 0 * e1, "biaxial", span=0.5)["critical_reached"]
+
+
+def test_the_default_window_is_the_kinds():
+    """Biaxial 20 % of axial strain, direct shear 5 % of the box length; a run's params.json gives
+    its own (criterion_of), and a run without one is judged by its kind's default."""
+    assert strength.CRITICAL_SPAN == {"biaxial": 0.2, "shear": 0.05}
+    x = np.linspace(0, 0.4, 401)
+    for kind in ("biaxial", "shear"):
+        c = strength.critical_state(x, 0.4 + 0 * x, 0 * x, kind)
+        assert c["critical_criterion"]["span"] == strength.CRITICAL_SPAN[kind]
+        assert c["end_window"] == pytest.approx([0.4 - strength.CRITICAL_SPAN[kind], 0.4])
+        assert strength.criterion_of({}, kind)["span"] == strength.CRITICAL_SPAN[kind]
+    assert strength.criterion_of({"critical_span": 0.05}, "biaxial")["span"] == 0.05
 
 
 def test_direct_shear_summary_and_an_unfinished_test():
@@ -104,7 +119,7 @@ def test_sliding_slopes_are_exact_on_lines():
 
 def test_critical_window_keeps_its_index_form():
     e1, m, ev = constructed_biaxial()
-    a, b, reached = strength.critical_window(e1, m, ev)
+    a, b, reached = strength.critical_window(e1, m, ev, span=0.05)
     assert reached and b == len(e1) and 130 < a < 160
     a, b, reached = strength.critical_window(e1, m, ev, rate=1e-9, width=30)  # only an exactly flat end holds: this one
     assert reached and b == len(e1)
@@ -126,3 +141,32 @@ def test_slope_noise_of_constructed_histories():
     n = strength.slope_noise(noisy, "biaxial", span=0.05)
     # white noise of sd 0.03 on 51 points 0.001 apart: slope sd = 0.03 / sqrt(sum (x - xbar)^2) = 0.28
     assert n["ratio_slope_sd"] == pytest.approx(0.03 / np.sqrt(np.sum((x[:51] - x[:51].mean()) ** 2)), rel=0.25)
+
+
+def test_a_summary_judged_again_under_the_current_criterion(tmp_path):
+    """A run stopped at 20 % under the old 5 % window reached the critical state then; judged again
+    under the 20 % default it has not (its 20 % window reaches back into the peak), and the
+    loading's criterion is kept beside the new one. scripts/analyze --rejudge rewrites the
+    summary.json the headline reads, and runs.criterion then gives the new criterion."""
+    import json
+    from analysis import analyze, runs
+    e1, m, ev = constructed_biaxial(n=201, end=0.2)
+    old = {"status": "done", **strength.summarise(e1, m, ev, "biaxial", span=0.05)}
+    assert old["critical_reached"]
+    new = strength.rejudged(old, {"x": e1, "stress_ratio": m, "eps_v": ev}, "biaxial")
+    assert not new["critical_reached"] and math.isnan(new["critical_friction_deg"])
+    assert new["critical_criterion"]["span"] == 0.2 and new["critical_criterion_loaded"]["span"] == 0.05
+    assert new["end_window"] == pytest.approx([0.0, 0.2]) and new["status"] == "done" and old["critical_reached"]
+    again = strength.rejudged(new, {"x": e1, "stress_ratio": m, "eps_v": ev}, "biaxial", span=0.1)
+    assert again["critical_criterion_loaded"]["span"] == 0.05  # the loading's, not the last judgement's
+    # the file form, as the analysis reads it
+    (tmp_path / "params.json").write_text(json.dumps({"kind": "biaxial", "critical_span": 0.05}))
+    (tmp_path / "summary.json").write_text(json.dumps(old))
+    (tmp_path / "history.csv").write_text("x,stress_ratio,eps_v\n" + "".join(f"{a!r},{b!r},{c!r}\n" for a, b, c in zip(e1, m, ev)))
+    assert runs.criterion(runs.load(tmp_path))["span"] == 0.05
+    analyze.rejudge(tmp_path)
+    run = runs.load(tmp_path)
+    assert not run["summary"]["critical_reached"] and runs.criterion(run)["span"] == 0.2
+    (tmp_path / "summary.json").write_text(json.dumps({**old, "status": "interrupted at x = 0.1"}))
+    with pytest.raises(runs.RunError, match="interrupted"):
+        analyze.rejudge(tmp_path)

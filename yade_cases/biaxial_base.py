@@ -14,7 +14,7 @@ import numpy as np
 from yade import O
 
 from analysis import loading
-from yade_cases import sample, scene
+from yade_cases import params, sample, scene
 from yade_cases.params import Param
 
 AXIAL = 1
@@ -25,7 +25,8 @@ class BiaxialBase(scene.Scene):
     SPEC = {"n": Param(400, int, "number of particles", 16, 1e6),
             "dim": Param(2, int, "2 (discs in the x-y plane) or 3", choices=(2, 3)),
             "sigma3": Param(100e3, float, "confining stress sigma_3 (Pa)", 0.0, None, True),
-            "strain": Param(0.3, float, "axial strain at the end (engineering)", 0.0, 0.6, True)}
+            "strain": Param(0.3, float, "axial strain at the end (engineering)", 0.0, 0.6, True),
+            **params.critical_span("biaxial")}
     #: whether the boundary has walls (the engines' sphere-wall contacts)
     WALLS = True
 

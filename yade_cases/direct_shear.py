@@ -31,7 +31,7 @@ import numpy as np
 from yade import O, utils
 
 from analysis import loading
-from yade_cases import sample, scene
+from yade_cases import params, sample, scene
 from yade_cases.params import Param
 
 
@@ -43,7 +43,8 @@ class DirectShear(scene.Scene):
             "displacement": Param(0.15, float, "shear displacement at the end (L)", 0.0, 0.5, True),
             "gap": Param(0.5, float, "opening between the halves (d50)", 0.0, 2.0),
             "band": Param(10.0, float, "height of the shear zone that sets the shear rate (d50), at most the "
-                                       "sample's height", 0.1, 100.0)}
+                                       "sample's height", 0.1, 100.0),
+            **params.critical_span("shear")}
     SAMPLE_KEYS = ("length", "height", "d50", "spread", "sigma_n", "state", "young", "density", "stress_damping",
                    "seed", "mu")
     TB = None  # wall thickness (m), = d50

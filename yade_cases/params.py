@@ -18,7 +18,7 @@ from pathlib import Path
 
 from yade_cases import table as tables
 
-__all__ = ["Param", "ParamError", "SHARED", "read", "validate", "record", "shape_name", "check_description"]
+__all__ = ["Param", "ParamError", "SHARED", "critical_span", "read", "validate", "record", "shape_name", "check_description"]
 
 
 class ParamError(ValueError):
@@ -94,11 +94,18 @@ SHARED = {
                                       "holds (checked with the guards); 0: always load to the target", 0, 1),
     "critical_from": Param(0.1, float, "loading variable (strain, or displacement / L) before which the loading "
                                        "never stops at the critical state", 0.0, 10.0),
-    "critical_span": Param(0.05, float, "window of the critical-state criterion (loading variable)", 0.0, 1.0, True),
     "critical_ratio_rate": Param(0.1, float, "largest |d stress ratio / dx| at critical state", 0.0, None, True),
     "critical_dilatancy_deg": Param(1.0, float, "largest dilatancy angle at critical state (degrees)", 0.0, 45.0, True),
     "crosscheck": Param(0, int, "1: history also compares our Love-Weber sum with getStress", 0, 1),
 }
+
+
+def critical_span(kind: str) -> dict:
+    """The ``critical_span`` entry of a scene's :attr:`SPEC`: its default is the criterion window
+    of the scene's kind (:data:`analysis.strength.CRITICAL_SPAN`)."""
+    from analysis import strength
+    return {"critical_span": Param(strength.CRITICAL_SPAN[kind], float, "window of the critical-state criterion "
+                                   "(loading variable)", 0.0, 1.0, True)}
 
 
 def read(scene: str, spec: dict, environ=None) -> dict:

@@ -1,7 +1,7 @@
 """The loading ends at the critical state, and only there: a 150-disc run to 40 % strain at a fast
 rate, whose checks are replayed on its own history (the stop rule of yade_cases/scene.py:
-the criterion of analysis/strength.py over 5 % and over 10 % of strain, at the guards' cadence,
-never before critical_from)."""
+the criterion of analysis/strength.py over its window and over twice that window, at the guards'
+cadence, never before critical_from; here a 5 % window, so that the 150 discs can stop before 40 %)."""
 import json
 
 import numpy as np
@@ -26,8 +26,8 @@ def test_the_run_stops_exactly_when_the_criterion_first_holds(tmp_path, stop, ra
     with thresholds loose enough to hold at the first check it stops there, unless told not to."""
     table = tmp_path / "crit.table"
     table.write_text("description templates dim n strain snapshots history_every guard_every safety inertial seed "
-                     "critical_from stop_at_critical critical_ratio_rate critical_dilatancy_deg\n"
-                     f"crit 'spheres' 2 150 0.4 8 100 5 0.3 1e-2 1 0.1 {stop} {ratio_rate} {dilatancy}\n")
+                     "critical_from stop_at_critical critical_ratio_rate critical_dilatancy_deg critical_span\n"
+                     f"crit 'spheres' 2 150 0.4 8 100 5 0.3 1e-2 1 0.1 {stop} {ratio_rate} {dilatancy} 0.05\n")
     res = launcher.run(REPO / "yade_cases" / "biaxial.py", threads=1, timeout=900, cwd=tmp_path,
                        env={"RUNS_ROOT": str(tmp_path / "runs"), "YADE_BATCH": f"{table}:2"})
     assert res.returncode == 0, res.stdout[-2000:]

@@ -142,8 +142,8 @@ def test_the_loading_stops_at_the_first_check_where_a_loose_criterion_holds(tmp_
     at x >= critical_from end the loading there (a last snapshot), far before the target."""
     table = tmp_path / "crit.table"
     table.write_text("description templates dim n strain snapshots history_every guard_every safety inertial seed "
-                     "critical_from stop_at_critical critical_ratio_rate critical_dilatancy_deg\n"
-                     "crit 'spheres' 2 150 0.4 8 100 5 0.3 1e-2 1 0.1 1 20.0 40.0\n")
+                     "critical_from stop_at_critical critical_ratio_rate critical_dilatancy_deg critical_span\n"
+                     "crit 'spheres' 2 150 0.4 8 100 5 0.3 1e-2 1 0.1 1 20.0 40.0 0.05\n")
     res, run = periodic(tmp_path, tmp_path / "samples", "crit", table=table, line=2)
     assert res.returncode == 0, res.stdout[-2000:]
     s, h = json.loads((run / "summary.json").read_text()), rows(run)
