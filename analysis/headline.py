@@ -1,4 +1,5 @@
-"""The headline table of a study: per cell (shape x confining stress) the peak and critical-state
+"""The headline table of a study: per cell (shape x confining stress, and sample size and inertial
+number where a table varies them: only seeds are pooled) the peak and critical-state
 friction angles over the seeds, with their 95 % intervals (no YADE):
 ``python -m analysis.headline RUNS --out DIR``.
 
@@ -27,7 +28,8 @@ COLUMNS = ["shape", "confining_stress_pa", "runs", "particles", "inertial", "pea
 
 
 def cells(table: list[dict]) -> list[dict]:
-    """One row of :data:`COLUMNS` per (shape, confining stress) of finished runs.
+    """One row of :data:`COLUMNS` per (shape, confining stress, particles, inertial number) of
+    finished runs: the runs of one cell differ only in their seed, so a size series has a row per size.
 
     Parameters
     ----------
@@ -37,16 +39,19 @@ def cells(table: list[dict]) -> list[dict]:
     Returns
     -------
     list of dict
-        Sorted by shape and stress; angles in degrees, half-widths of the 95 % t-interval.
+        Sorted by shape, stress, particles and inertial number; angles in degrees, half-widths of
+        the 95 % t-interval.
     """
     groups: dict[tuple, list[dict]] = {}
     for r in table:
         if r["summary"].get("status") != "done":
             continue
         d = runs.describe(r)
-        groups.setdefault((d["shape"], float(d["confining_stress_pa"])), []).append(r)
+        key = (d["shape"], float(d["confining_stress_pa"]), int(r["summary"].get("n_particles", -1)),
+               float(r["params"].get("inertial", math.nan)))
+        groups.setdefault(key, []).append(r)
     out = []
-    for (shape, stress), rs in sorted(groups.items()):
+    for (shape, stress, _, _), rs in sorted(groups.items()):
         s = [r["summary"] for r in rs]
         peak = intervals.mean_interval([x.get("peak_friction_deg", math.nan) for x in s])
         crit = intervals.mean_interval([x.get("critical_friction_deg", math.nan) for x in s if x.get("critical_reached")])

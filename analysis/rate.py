@@ -34,8 +34,9 @@ __all__ = ["extrapolate", "methods", "score", "main", "TOLERANCE", "OUTPUTS"]
 TOLERANCE = 0.5  # degrees, for both angles
 OUTPUTS = ("peak_friction_deg", "critical_friction_deg", "end_friction_deg")
 #: The outputs a method must get within the tolerance to be adopted; the end-window angle (the
-#: last 5 % of the test, critical or not) is reported beside them. A sample whose runs do not both
-#: reach the critical state (:func:`analysis.strength.critical_state`) gives no critical bias.
+#: last window of the criterion each run was judged under, critical or not) is reported beside
+#: them. A sample whose runs do not both reach the critical state
+#: (:func:`analysis.strength.critical_state`) gives no critical bias.
 ADOPT_ON = ("peak_friction_deg", "critical_friction_deg")
 
 

@@ -7,7 +7,7 @@ import pytest
 from analysis import headline, intervals
 
 
-def run(root, name, shape, stress, seed, peak, crit=None, end=30.0, status="done"):
+def run(root, name, shape, stress, seed, peak, crit=None, end=30.0, status="done", n=400):
     f = root / name
     f.mkdir(parents=True)
     (f / "params.json").write_text(json.dumps({"scene": "biaxial", "kind": "biaxial", "confining_stress_pa": stress,
@@ -15,7 +15,7 @@ def run(root, name, shape, stress, seed, peak, crit=None, end=30.0, status="done
     (f / "summary.json").write_text(json.dumps({"status": status, "peak_friction_deg": peak,
                                                 "critical_reached": crit is not None,
                                                 "critical_friction_deg": crit if crit is not None else float("nan"),
-                                                "end_friction_deg": end, "n_particles": 400}))
+                                                "end_friction_deg": end, "n_particles": n}))
     (f / "history.csv").write_text("x,stress_ratio,eps_v\n0,0,0\n")
 
 
@@ -61,3 +61,13 @@ def test_the_stress_figure_draws_the_cells_intervals_and_never_an_end_value_as_c
     assert end["mean"] == pytest.approx(29.0) and end["runs"] == 2
     assert end["half_width"] == pytest.approx(intervals.t_quantile(1) * math.sqrt(2) / math.sqrt(2))
     assert math.isnan(got[("seed2_circular", 1600.0, "peak")]["half_width"])
+
+
+def test_a_size_series_has_a_row_per_size_and_pools_only_seeds(tmp_path):
+    """Runs that differ in sample size are different cells (a 400/800 pool would hide the size
+    effect); within one size the seeds are pooled."""
+    from analysis import runs
+    for k, (n, p) in enumerate(((400, 36.0), (400, 38.0), (800, 40.0), (800, 41.0)), 1):
+        run(tmp_path, f"r{k}", "rhombus", 1.6e6, k, p, n=n)
+    cells = headline.cells(runs.load_table(tmp_path))
+    assert [(c["particles"], c["runs"], c["peak_mean"]) for c in cells] == [("400", 2, 37.0), ("800", 2, 40.5)]
