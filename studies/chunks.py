@@ -13,7 +13,8 @@ estimate (:func:`estimate_seconds`) fits into ``H`` hours on ``C`` cores (yade-b
 one-thread jobs busy; :func:`plan` simulates that), always at least one. The estimate is the
 loading's particle-steps (particles x strain / inertial number x sqrt(sigma_ref / sigma), the
 steps at a fixed inertial number and stiffness) plus the preparation, with a coefficient taken
-from the lines of this table already done (their measured wall time), else :data:`DEFAULT_COST`.
+from the lines of this table already done (their measured wall time; per template, since clumps
+and discs differ: :func:`calibrate_each`), else :data:`DEFAULT_COST`.
 After the runs, each finished one (done, or stopped by a guard: its summary says so) is analysed
 (:mod:`analysis.analyze`) and collected; a run that did not finish is left to the next call (it
 resumes from its last snapshot). Then ``results/studies/<table>/summary.csv`` and the headline
@@ -79,7 +80,10 @@ def work(line: dict) -> tuple[float, float]:
 
 
 def estimate_seconds(line: dict, cost: dict) -> float:
-    """One core's wall time for a table line (s) under the coefficients ``cost``."""
+    """One core's wall time for a table line (s) under the coefficients ``cost``: one set
+    (``loading``, ``preparation``), or one per template as :func:`calibrate_each` gives."""
+    if "loading" not in cost:
+        cost = cost.get(str(line.get("templates", "")), cost[""])
     load, prep = work(line)
     return cost["loading"] * load + cost["preparation"] * prep
 
@@ -93,6 +97,18 @@ def calibrate(done: list[tuple[dict, float]]) -> dict:
         return dict(DEFAULT_COST)
     m = ratios[len(ratios) // 2] if len(ratios) % 2 else 0.5 * (ratios[len(ratios) // 2 - 1] + ratios[len(ratios) // 2])
     return {k: v * m for k, v in DEFAULT_COST.items()}
+
+
+def calibrate_each(done: list[tuple[dict, float]]) -> dict:
+    """:func:`calibrate` per template (the ``templates`` cell: a line's shape), from the done lines
+    of that template, with ``""`` for all done lines together (the coefficients of a template none
+    of whose lines is done yet). A clump of four spheres costs about three times a disc per
+    particle-step (size_2d: 800 rhombus clumps 2587-2766 s to 40 %, 800 discs 886 s), which one
+    coefficient for a whole table cannot hold."""
+    out = {"": calibrate(done)}
+    for t in {str(ln.get("templates", "")) for ln, _ in done}:
+        out[t] = calibrate([(ln, s) for ln, s in done if str(ln.get("templates", "")) == t])
+    return out
 
 
 def plan(todo: list[dict], hours: float, cores: int, cost: dict) -> tuple[list[dict], float]:
@@ -152,10 +168,10 @@ def finished(run_folder: Path) -> bool:
 
 
 def status(table: Path, out: Path) -> tuple[list[dict], list[dict], dict]:
-    """(done lines, remaining lines, calibrated cost) of a table."""
+    """(done lines, remaining lines, calibrated cost per template: :func:`calibrate_each`) of a table."""
     lines = launcher.table_lines(table)
     done = [ln for ln in lines if collected(out, ln)]
-    cost = calibrate([(ln, wall_seconds(out / "runs" / ln["description"])) for ln in done])
+    cost = calibrate_each([(ln, wall_seconds(out / "runs" / ln["description"])) for ln in done])
     return done, [ln for ln in lines if ln not in done], cost
 
 
@@ -211,7 +227,8 @@ def main(argv=None) -> int:
     todo = matching(todo, a.only)
     rest = sum(estimate_seconds(ln, cost) for ln in todo) / a.cores / 3600
     print(f"[chunk] {table.name}: {len(done)} of {len(done) + len(todo)} lines done; the rest about {rest:.1f} h on "
-          f"{a.cores} cores (coefficient x{cost['loading'] / DEFAULT_COST['loading']:.2f} of the default)", flush=True)
+          f"{a.cores} cores (coefficient x{cost['']['loading'] / DEFAULT_COST['loading']:.2f} of the default over all "
+          f"done lines, each template's own where some of its lines are done)", flush=True)
     if a.status or not todo:
         for ln in todo:
             print(f"  left: line {ln['line']} {ln['description']} (about {estimate_seconds(ln, cost) / 60:.0f} min)")

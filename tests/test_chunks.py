@@ -40,6 +40,18 @@ def test_calibrate_takes_the_median_ratio_of_measured_to_estimated():
     assert chunks.calibrate([]) == chunks.DEFAULT_COST
 
 
+def test_each_template_is_priced_from_its_own_done_lines():
+    """Clumps and discs of one table cost differently per particle-step: each template takes the
+    median of its own lines, and a template with none done the median over all."""
+    est = chunks.estimate_seconds(LINE, chunks.DEFAULT_COST)
+    clump, disc, new = ({**LINE, "templates": t} for t in ("rhombus.npz", "circular.npz", "elongated.npz"))
+    costs = chunks.calibrate_each([(clump, 3 * est), (clump, 3 * est), (disc, est), (disc, est), (disc, 1.2 * est)])
+    assert chunks.estimate_seconds(clump, costs) == pytest.approx(3 * est)
+    assert chunks.estimate_seconds(disc, costs) == pytest.approx(est)
+    assert chunks.estimate_seconds(new, costs) == pytest.approx(1.2 * est)  # the median of all five
+    assert chunks.calibrate_each([]) == {"": chunks.DEFAULT_COST}
+
+
 def test_collect_marks_the_line_done_and_a_changed_line_not(tmp_path):
     run = tmp_path / "runs" / "a"
     run.mkdir(parents=True)
