@@ -31,7 +31,7 @@ from analysis import loading
 #: strain (biaxial: the second half of a 40 % test) or 5 % of the box length of shear displacement
 #: (direct shear: a quarter of a 20 % travel). Biaxial 5 % windows were measured too short: on
 #: 800 particles their q/p slopes scatter by 0.6-2.0 (threshold 0.1), so the criterion held by
-#: chance; over 20 % the scatter is 0.02-0.10 (docs/methods.md, Section 10).
+#: chance; over 20 % the scatter is 0.02-0.12 (docs/methods.md, Section 10).
 CRITICAL_SPAN = {"biaxial": 0.2, "shear": 0.05}
 #: Largest |d mobilised / dx| at critical state (per unit x): over the window the ratio then
 #: drifts by less than 0.1 x span (biaxial 0.02 over 20 %, about 1.2 degrees of friction at 25
