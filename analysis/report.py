@@ -145,7 +145,7 @@ def headlines(results: Path) -> dict[str, list[str]]:
     if plan.is_file():
         d = json.loads(plan.read_text())
         out["studies"] += ["", f"Seeds for a 95 % half-width of +-{d['half_width_deg']:g} degrees (studies/seeds_plan.md: "
-                           f"the scatter of `{d['source']}` pooled over its sizes as 1 / sqrt(N)):"] + [
+                           f"the scatter of {', '.join(f'`{s}`' for s in d['sources'])}, each pooled over its sizes as 1 / sqrt(N)):"] + [
             f"- {c['shape']} at {c['confining_stress_pa'] / 1e3:g} kPa, {r['particles']} particles, {size.LABELS[r['output']]}: "
             f"{r['seeds'] or 'more than 100'} seeds (sd {intervals.number(r['sd'])}; three seeds give "
             f"+-{intervals.number(r['three_seeds_half_width'])})"

@@ -14,8 +14,9 @@ what will set it. The pooled sd is itself uncertain (with 6 degrees of freedom i
 upper bound is 1.9 times it), so the plan is a first allotment, and a cell whose measured interval
 stays wider gets more seeds (the issue's rule).
 
-``python -m analysis.seeds RUNS --at N [--at N ...] [--half-width DEG] --out DIR`` reads a size
-series' run folders (e.g. ``results/studies/size_2d/runs``) and writes ``seeds_plan.md``,
+``python -m analysis.seeds RUNS [RUNS ...] --at N [--at N ...] [--half-width DEG] --out DIR`` reads
+size series' run folders (e.g. ``results/studies/size_2d/runs results/studies/size_3d/runs``; each
+series is pooled on its own, and no cell may be in two) and writes ``seeds_plan.md``,
 ``seeds_plan.json`` and ``seeds_plan_provenance.json``: per cell (shape x confining stress) and
 angle, the pooled sd at each size asked, its upper bound, the expected half-width of three seeds,
 and the seeds for the half-width asked.
@@ -115,10 +116,10 @@ def _count(seeds: int | None, sd: float) -> str:
     return "-" if not math.isfinite(sd) else str(seeds or f"> {MOST_SEEDS}")
 
 
-def markdown(plans: dict, half_width: float, source: str) -> str:
+def markdown(plans: dict, half_width: float, sources: list[str]) -> str:
     """The plan as a table, one row per cell, angle and target size."""
     out = ["# Seeds for a 95 % half-width", "",
-           f"From the seeds' scatter in `{source}`, pooled over its sizes as 1 / sqrt(N) (analysis/seeds.py): per "
+           f"From the seeds' scatter in {', '.join(f'`{s}`' for s in sources)}, each series pooled over its sizes as 1 / sqrt(N) (analysis/seeds.py): per "
            f"angle and target size, the sd, its one-sided 95 % upper bound, the half-width three seeds are expected "
            f"to give, and the seeds for +-{half_width:g} degrees at the sd and at its bound.", "",
            "| shape | sigma (kPa) | angle | particles | sd (deg) [dof] | sd upper | 3 seeds: half-width | "
@@ -134,7 +135,8 @@ def markdown(plans: dict, half_width: float, source: str) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m analysis.seeds", description=__doc__.splitlines()[0])
-    ap.add_argument("runs_dir", help="a size series' run folders (e.g. results/studies/size_2d/runs)")
+    ap.add_argument("runs_dirs", nargs="+", metavar="RUNS",
+                    help="a size series' run folders (e.g. results/studies/size_2d/runs); several series each pool alone")
     ap.add_argument("--at", type=int, action="append", required=True, metavar="N",
                     help="a target size in particles (repeat for several)")
     ap.add_argument("--half-width", type=float, default=1.0, metavar="DEG",
@@ -143,19 +145,25 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     if not a.half_width > 0 or any(n < 1 for n in a.at):
         ap.error(f"--half-width {a.half_width}, --at {a.at}: give a positive angle and positive particle counts")
-    loaded, _ = runs.load_each(a.runs_dir)
-    groups = size.rows_of(loaded)
-    if not groups:
-        print(f"seeds: no finished run under {a.runs_dir}", file=sys.stderr)
-        return 2
+    groups, summaries = {}, []
+    for folder in a.runs_dirs:
+        loaded, _ = runs.load_each(folder)
+        series = size.rows_of(loaded)
+        if not series:
+            print(f"seeds: no finished run under {folder}: give a size series' run folders", file=sys.stderr)
+            return 2
+        if both := sorted(set(series) & set(groups)):
+            print(f"seeds: {folder} holds cells {both} of an earlier series: give each cell's series once", file=sys.stderr)
+            return 2
+        groups.update(series)
+        summaries += [Path(folder) / r["name"] / "summary.json" for r in loaded]
     plans = {key: plan(rows, a.at, a.half_width) for key, rows in sorted(groups.items())}
-    out, source = Path(a.out), records.portable_path(a.runs_dir)
-    records.write_json(out / "seeds_plan.json", {"half_width_deg": a.half_width, "source": source, "cells": [
+    out, sources = Path(a.out), [records.portable_path(f) for f in a.runs_dirs]
+    records.write_json(out / "seeds_plan.json", {"half_width_deg": a.half_width, "sources": sources, "cells": [
         {"shape": k[0], "confining_stress_pa": k[1], "plan": v} for k, v in plans.items()]})
-    records.write_text(out / "seeds_plan.md", markdown(plans, a.half_width, source))
+    records.write_text(out / "seeds_plan.md", markdown(plans, a.half_width, sources))
     records.write_json(out / "seeds_plan_provenance.json", records.provenance(
-        [Path(a.runs_dir) / r["name"] / "summary.json" for r in loaded],
-        {"runs_dir": source, "at": a.at, "half_width_deg": a.half_width}))
+        summaries, {"runs_dirs": sources, "at": a.at, "half_width_deg": a.half_width}))
     return 0
 
 

@@ -43,6 +43,8 @@ OUTLINES = "shapes/data/stoyan_sand/sand_outlines_long.csv"
 #: Files the analysis writes into run folders: not part of a run's result.
 DERIVED = {"analysis.csv", "analysis.json"}
 LIB2D, SEA = "results/clumps/library_2d/seed2_*.npz", "results/clumps/library_3d/sea/*.npz"
+#: the size series whose seeds' scatter plans the seeds of the tables (analysis/seeds.py)
+SIZE_SERIES = ("results/studies/size_2d/runs", "results/studies/size_3d/runs")
 #: walls_vs_periodic's hours: its n = 800 lines 2.4 h (size_2d's 10.5 h by particle-steps, those
 #: lines 4800 / 36000 of them, times 1.7, the periodic cell's cost per particle-step over the walls'),
 #: its n = 1600 lines about 4 h on 2 cores (scripts/study-chunk --status calibrated on the n = 800 ones)
@@ -102,10 +104,10 @@ def steps(full: bool) -> list[Step]:
              [*sea, *river], [], ["results/clumps/library_3d/sea", "results/clumps/library_3d/river"], 750),
         *study("seed2_quick", "biaxial.py", [LIB2D], 140),
         *study("seed1_quick", "direct_shear.py", [SEA], 80),
-        # the seeds a +-1 degree interval needs at seed 2's paper size, from the 2D size series' scatter
+        # the seeds a +-1 degree interval needs at seed 2's paper size, from the 2D and 3D size series' scatter
         # (analysis/seeds.py): seed2_paper.table has that many at 1.6 MPa
-        Step("seeds_plan", [[sys.executable, "-m", "analysis.seeds", "results/studies/size_2d/runs", "--at", "2000",
-                             "--half-width", "1", "--out", "results/studies"]], ["results/studies/size_2d/runs"], [],
+        Step("seeds_plan", [[sys.executable, "-m", "analysis.seeds", *SIZE_SERIES, "--at", "2000",
+                             "--half-width", "1", "--out", "results/studies"]], list(SIZE_SERIES), [],
              [f"results/studies/seeds_plan{x}" for x in (".md", ".json", "_provenance.json")], 5, clean=False),
         # the tables left to a cluster, priced with the collected lines, beside their SLURM commands (studies/cluster.py)
         Step("cluster_jobs", [[sys.executable, "-m", "studies.cluster", "--out", "results/studies"]],

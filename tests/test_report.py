@@ -104,7 +104,7 @@ def test_the_seeds_plan_names_the_seeds_each_cell_needs_and_skips_an_angle_witho
             {"output": "end_friction_deg", "particles": 2000, "sd": 30.0, "three_seeds_half_width": 74.52, "seeds": None},
             {"output": "critical_friction_deg", "particles": 2000, "sd": float("nan"), "three_seeds_half_width": float("inf"),
              "seeds": None}]
-    plan = {"half_width_deg": 1.0, "source": "results/studies/size_2d/runs",
+    plan = {"half_width_deg": 1.0, "sources": ["results/studies/size_2d/runs"],
             "cells": [{"shape": "seed2_rhombus", "confining_stress_pa": 1.6e6, "plan": rows}]}
     (tmp_path / "studies" / "seeds_plan.json").write_text(json.dumps(plan))
     text = report.report(tmp_path)

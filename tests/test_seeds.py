@@ -38,14 +38,31 @@ def test_on_series_whose_scatter_falls_as_one_over_sqrt_n_the_pooled_variance_is
     assert np.mean(var) == pytest.approx(k ** 2 / target, rel=0.04)
 
 
-def test_the_committed_size_series_plan_pools_the_sds_of_its_size_table(tmp_path):
-    assert seeds.main([str(records.REPO / "results/studies/size_2d/runs"), "--at", "2000", "--out", str(tmp_path)]) == 0
-    cells = {c["shape"]: c["plan"] for c in json.loads((tmp_path / "seeds_plan.json").read_text())["cells"]}
-    peak = next(r for r in cells["seed2_rhombus"] if r["output"] == "peak_friction_deg")
-    table = [r for r in csv.DictReader(open(records.REPO / "results/studies/size_2d/size.csv"))
-             if r["shape"] == "seed2_rhombus" and r["output"] == "peak_friction_deg"]
+def _pooled_from_size_table(series: str, shape: str, output: str, target: int) -> tuple[int, float]:
+    """The dof and pooled sd at ``target`` by hand, from a series' committed size.csv."""
+    table = [r for r in csv.DictReader(open(records.REPO / f"results/studies/{series}/size.csv"))
+             if r["shape"] == shape and r["output"] == output and int(r["seeds"]) > 1]
     dof = sum(int(r["seeds"]) - 1 for r in table)
-    var = sum((int(r["seeds"]) - 1) * float(r["sd"]) ** 2 * int(r["particles"]) / 2000 for r in table) / dof
-    assert peak["dof"] == dof and peak["sd"] == pytest.approx(math.sqrt(var), rel=1e-9)
-    assert peak["seeds"] == seeds.seeds_for(peak["sd"], 1.0) and peak["seeds"] > 3  # three seeds are not enough
-    assert "| seed2_rhombus | 1600 | peak | 2000 |" in (tmp_path / "seeds_plan.md").read_text()
+    return dof, math.sqrt(sum((int(r["seeds"]) - 1) * float(r["sd"]) ** 2 * int(r["particles"]) / target
+                              for r in table) / dof)
+
+
+def test_the_committed_size_series_plan_pools_the_sds_of_each_series_size_table(tmp_path):
+    runs = [str(records.REPO / f"results/studies/{s}/runs") for s in ("size_2d", "size_3d")]
+    assert seeds.main([*runs, "--at", "2000", "--out", str(tmp_path)]) == 0
+    cells = {c["shape"]: c["plan"] for c in json.loads((tmp_path / "seeds_plan.json").read_text())["cells"]}
+    for series, shape in (("size_2d", "seed2_rhombus"), ("size_3d", "spheres")):
+        peak = next(r for r in cells[shape] if r["output"] == "peak_friction_deg")
+        dof, sd = _pooled_from_size_table(series, shape, "peak_friction_deg", 2000)
+        assert peak["dof"] == dof and peak["sd"] == pytest.approx(sd, rel=1e-9)
+        assert peak["seeds"] == seeds.seeds_for(peak["sd"], 1.0)
+    rhombus = next(r for r in cells["seed2_rhombus"] if r["output"] == "peak_friction_deg")
+    assert rhombus["seeds"] > 3  # three seeds are not enough
+    text = (tmp_path / "seeds_plan.md").read_text()
+    assert "| seed2_rhombus | 1600 | peak | 2000 |" in text and "| spheres | 1600 | peak | 2000 |" in text
+
+
+def test_a_series_given_twice_is_refused_before_anything_is_written(tmp_path, capsys):
+    runs = str(records.REPO / "results/studies/size_2d/runs")
+    assert seeds.main([runs, runs, "--at", "2000", "--out", str(tmp_path)]) == 2
+    assert "give each cell's series once" in capsys.readouterr().err and not any(tmp_path.iterdir())
