@@ -14,6 +14,13 @@ critical-state angle (samples whose runs reach the critical state of :mod:`analy
 and the end-window angle (reported). A method is adopted only when that whole interval lies within
 the tolerance (0.5 degrees) for the peak and the critical angle; of those, the cheapest in
 loading time (sum of 1 / I over its runs).
+
+Two inputs: a ``--rate`` study folder of ``scripts/convergence-study`` (``cases.csv`` and
+``cases/*/``: 200 particles, :func:`read_cases`), or, with ``--runs``, collected study run folders
+(``results/studies/<table>/runs``) whose lines differ only in their inertial number
+(``rate_2d.table`` beside ``size_2d.table``'s n = 1600 discs, :func:`cases_of`). A sample is then
+(shape, confining stress, particles, seed), and its runs must start from one prepared sample (the
+same porosity before loading), else the comparison would not be paired and the study refuses it.
 """
 from __future__ import annotations
 
@@ -29,7 +36,7 @@ from shapes import records
 
 from . import intervals, runs, strength
 
-__all__ = ["extrapolate", "methods", "score", "main", "TOLERANCE", "OUTPUTS"]
+__all__ = ["extrapolate", "methods", "score", "cases_of", "main", "TOLERANCE", "OUTPUTS"]
 
 TOLERANCE = 0.5  # degrees, for both angles
 OUTPUTS = ("peak_friction_deg", "critical_friction_deg", "end_friction_deg")
@@ -130,10 +137,17 @@ def figure(cases: list[dict], summary: dict):
     return fig
 
 
+def _case(run: dict, shape: str, seed: int, inertial: float) -> dict:
+    """One finished run as a case, judged from its history by :func:`analysis.strength.summarise_history`
+    (the current criterion, and the volume from the ``volume`` column, whatever the scene's version)."""
+    st = strength.summarise_history(run["history"], runs.kind(run), **runs.criterion(run))
+    return {"shape": shape, "seed": seed, "inertial": inertial, **{k: float(st[k]) for k in OUTPUTS},
+            "critical_reached": bool(st["critical_reached"]), "x_end": float(run["history"]["x"][-1]),
+            "wall_seconds": float(run["history"]["wall_seconds"][-1])}
+
+
 def read_cases(root: Path) -> list[dict]:
-    """The finished cases of a ``--rate`` study folder (``cases.csv`` and ``cases/*/``), each judged
-    from its history by :func:`analysis.strength.summarise_history` (the current criterion, and
-    the volume from the ``volume`` column, whatever the scene's version)."""
+    """The finished cases of a ``--rate`` study folder (``cases.csv`` and ``cases/*/``)."""
     with open(root / "cases.csv", newline="") as f:
         listed = list(csv.DictReader(f))
     out = []
@@ -142,32 +156,82 @@ def read_cases(root: Path) -> list[dict]:
         p = folder / "summary.json"
         s = json.loads(p.read_text()) if p.is_file() else {}
         if s.get("status") == "done":
-            run = runs.load(folder)
-            st = strength.summarise_history(run["history"], runs.kind(run), **runs.criterion(run))
-            out.append({"shape": c["shape"], "seed": int(c["seed"]), "inertial": float(c["setting"]),
-                        **{k: float(st[k]) for k in OUTPUTS}, "critical_reached": bool(st["critical_reached"]),
-                        "x_end": float(run["history"]["x"][-1]),
-                        "wall_seconds": float(run["history"]["wall_seconds"][-1])})
+            out.append(_case(runs.load(folder), c["shape"], int(c["seed"]), float(c["setting"])))
     return out
+
+
+def _sample(run: dict) -> tuple[str, int, float]:
+    """A study run's sample name (``<shape>_<kPa>kPa_n<particles>``), seed and inertial number."""
+    shape, stress, n, inertial = runs.cell(run)
+    return f"{shape}_{stress / 1e3:g}kPa_n{n}", int(runs.describe(run)["seed"]), inertial
+
+
+def cases_of(loaded: list[dict], particles: int | None = None) -> list[dict]:
+    """Collected study runs (:func:`analysis.runs.load`) as cases: the finished ones (of ``particles``
+    when given) of the samples run at two rates or more (another size or shape of the series is no
+    comparison), each sample named ``<shape>_<kPa>kPa_n<particles>`` with its seed.
+
+    Raises
+    ------
+    analysis.runs.RunError
+        When two runs of one sample and rate are given, or the runs of one sample did not start
+        from one prepared sample (their ``porosity0`` differs): the comparison would not be paired.
+    """
+    out, first = [], {}
+    for run in loaded:
+        if run["summary"].get("status") != "done" or particles not in (None, runs.cell(run)[2]):
+            continue
+        sample, seed, inertial = _sample(run)
+        porosity = float(run["summary"]["porosity0"])
+        name, p0, rates = first.setdefault((sample, seed), (run["name"], porosity, set()))
+        if inertial in rates:
+            raise runs.RunError(f"{run['name']} and {name}: one sample ({sample}, seed {seed}) at I = {inertial:g} "
+                                "twice; give each rate's runs once")
+        if abs(porosity - p0) > 1e-9 * abs(p0):
+            raise runs.RunError(f"{run['name']} (porosity {porosity!r} before loading) and {name} ({p0!r}): not one "
+                                "prepared sample, so the rates are not paired; run both lines with the same "
+                                "preparation parameters (table columns) and seed")
+        rates.add(inertial)
+        out.append(_case(run, sample, seed, inertial))
+    return [c for c in out if len(first[c["shape"], c["seed"]][2]) > 1]
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m analysis.rate", description=__doc__.splitlines()[0])
-    ap.add_argument("root", help="RUNS/convergence_rate (holds cases.csv and cases/)")
+    ap.add_argument("root", nargs="?", help="RUNS/convergence_rate (holds cases.csv and cases/)")
+    ap.add_argument("--runs", nargs="+", metavar="RUNS",
+                    help="instead of ROOT: collected study run folders whose lines differ in their inertial number "
+                         "(e.g. results/studies/size_2d/runs results/studies/rate_2d/runs)")
+    ap.add_argument("--particles", type=int, help="with --runs: only the runs of this size")
     ap.add_argument("--out", required=True)
     a = ap.parse_args(argv)
-    root, out = Path(a.root), Path(a.out)
-    cases = read_cases(root)
-    if not cases:
-        print(f"[rate] {root}: no finished cases", file=sys.stderr)
+    if (a.root is None) == (a.runs is None):
+        ap.error("give either ROOT (a --rate study folder) or --runs FOLDER [FOLDER ...]")
+    out = Path(a.out)
+    if a.runs:
+        loaded = {Path(f) / r["name"]: r for f in a.runs for r in runs.load_each(f)[0]}
+        try:
+            cases = cases_of(list(loaded.values()), a.particles)
+        except runs.RunError as err:
+            print(f"[rate] {err}", file=sys.stderr)
+            return 2
+        used = {(c["shape"], c["seed"], c["inertial"]) for c in cases}
+        inputs = [folder / x for folder, r in loaded.items() if _sample(r) in used for x in ("summary.json", "history.csv")]
+        source = " ".join(records.portable_path(f) for f in a.runs)
+        params = {"runs": [records.portable_path(f) for f in a.runs], "particles": a.particles}
+    else:
+        root = Path(a.root)
+        cases, source, params = read_cases(root), records.portable_path(root), {}
+        inputs = [root / "cases.csv", *sorted((root / "cases").glob("*/summary.json"))]
+    if len({c["inertial"] for c in cases}) < 2:
+        print(f"[rate] {source}: finished runs at fewer than two rates; nothing to compare", file=sys.stderr)
         return 1
     rows, summary = study(cases)
     records.write_csv(out / "rate_cases.csv", cases)
     records.write_csv(out / "rate.csv", rows)
     records.write_json(out / "rate.json", summary)
     records.write_figure(out / "fig_rate.png", figure(cases, summary), "analysis/rate.py")
-    records.write_json(out / "provenance.json", records.provenance([root / "cases.csv", *sorted((root / "cases").glob("*/summary.json"))],
-                                                                   {"tolerance_deg": TOLERANCE}))
+    records.write_json(out / "provenance.json", records.provenance(inputs, {"tolerance_deg": TOLERANCE, **params}))
     print(f"[rate] adopted: {summary['adopted']}", file=sys.stderr)
     return 0
 

@@ -143,6 +143,16 @@ def steps(full: bool) -> list[Step]:
                                     "yade_cases/biaxial.py", "--until-done"]],
                  ["yade_cases/tables/strain_length.table", LIB2D], [], ["results/studies/strain_length"],
                  7.3 * 3600, clean=False),
+            # the loading rate where the critical state holds: size_2d's n = 1600 discs again at I = 5e-4 and 1e-4, the
+            # same prepared samples (3 x 25 min + 3 x 100 min on one core, /2 cores), judged with the size series' 2e-4
+            Step("rate_2d", [["scripts/study-chunk", "yade_cases/tables/rate_2d.table", "yade_cases/biaxial.py",
+                              "--until-done"]], ["yade_cases/tables/rate_2d.table", LIB2D], [], ["results/studies/rate_2d"],
+                 3.2 * 3600, clean=False),
+            Step("rate_at_1600", [[sys.executable, "-m", "analysis.rate", "--runs", "results/studies/size_2d/runs",
+                                   "results/studies/rate_2d/runs", "--particles", "1600", "--out",
+                                   "results/studies/rate_2d/rate"]],
+                 ["results/studies/size_2d/runs", "results/studies/rate_2d/runs"], [],
+                 ["results/studies/rate_2d/rate"], 5, clean=False),
             # which scene gives the critical-state values: the pairs run by run (analysis/scenes.py)
             Step("walls_against_cell", [[sys.executable, "-m", "analysis.scenes", "results/studies/size_2d/runs",
                                          "results/studies/walls_vs_periodic/runs", "--labels", "walls", "cell",

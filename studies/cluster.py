@@ -42,6 +42,9 @@ CLUSTER = {
     "strain_length": ("yade_cases/biaxial.py", "size_2d",
                       "is 40 % long enough: the rhombus at 1600 to 60 %, judged at 40 and 60 %: lines longer than a chunk",
                       "long"),
+    "rate_2d": ("yade_cases/biaxial.py", "size_2d",
+                "the loading rate where the critical state holds (discs at 1600, I = 5e-4 and 1e-4): lines longer "
+                "than a chunk", "long"),
     "walls_vs_periodic": ("yade_cases/periodic_biaxial.py", None,
                           "the periodic cell's pairs of the walled runs: lines longer than a chunk", "long"),
 }

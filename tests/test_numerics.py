@@ -1,10 +1,14 @@
 """The statistics behind recommended.json (analysis/numerics.py), on constructed rows."""
+import csv
+import json
 import math
+import shutil
 
 import pytest
 from scipy.stats import t
 
 from analysis import numerics
+from shapes import records
 
 
 def rows(knob, settings, base, reference, ref_knob=None, seeds=2):
@@ -145,3 +149,44 @@ def test_rate_study_counts_critical_bias_only_where_the_critical_state_was_reach
     assert m["peak_friction_deg"]["n"] == 3 and m["peak_friction_deg"]["within_tolerance"]
     assert m["critical_friction_deg"]["n"] == 1 and not m["critical_friction_deg"]["within_tolerance"]
     assert m["end_friction_deg"]["n"] == 3 and summary["adopted"] is None and summary["adopted_rates"] == [1e-4]
+
+
+def _rate_copies(tmp_path, inertial, porosity_shift=0.0):
+    """size_2d's committed n = 1600 disc runs, and copies of them as another table's lines at
+    ``inertial`` (the same histories: a rate that changes nothing), ``porosity_shift`` added to
+    the copies' porosity before loading."""
+    src = records.REPO / "results/studies/size_2d/runs"
+    for run in sorted(src.glob("circular_1600kPa_n1600_seed*")):
+        copy = tmp_path / "rate" / run.name.replace("_seed", f"_I{inertial:g}_seed")
+        shutil.copytree(run, copy)
+        for name, key, value in (("params.json", "inertial", inertial), ("summary.json", "porosity0", None)):
+            d = json.loads((copy / name).read_text())
+            d[key] = value if value is not None else d[key] + porosity_shift
+            (copy / name).write_text(json.dumps(d))
+    return str(src), str(tmp_path / "rate")
+
+
+def test_rate_on_collected_runs_pairs_each_seed_with_itself_and_a_rate_that_changes_nothing_has_no_bias(tmp_path):
+    from analysis import rate
+    walls, copies = _rate_copies(tmp_path, 4e-4)
+    assert rate.main(["--runs", walls, copies, "--particles", "1600", "--out", str(tmp_path / "out")]) == 0
+    s = json.loads((tmp_path / "out" / "rate.json").read_text())
+    assert s["reference_inertial"] == 2e-4 and s["samples"] == 3 and s["incomplete_samples"] == []
+    m = s["methods"]["I=0.0004"]
+    for out in ("peak_friction_deg", "critical_friction_deg", "end_friction_deg"):
+        assert m[out]["n"] == 3 and m[out]["mean_bias"] == 0.0 and m[out]["ci95_half_width"] == 0.0
+    assert s["adopted"] == "I=0.0004"  # the same angles for half the loading time
+    cases = list(csv.DictReader(open(tmp_path / "out" / "rate_cases.csv")))
+    assert {c["shape"] for c in cases} == {"seed2_circular_1600kPa_n1600"} and len(cases) == 6
+    inputs = json.loads((tmp_path / "out" / "provenance.json").read_text())["inputs"]
+    assert len(inputs) == 12  # the six runs' summaries and histories, not the other sizes'
+
+
+def test_rate_on_collected_runs_refuses_runs_of_two_prepared_samples_before_writing(tmp_path, capsys):
+    from analysis import rate
+    walls, copies = _rate_copies(tmp_path, 4e-4, porosity_shift=1e-4)
+    assert rate.main(["--runs", walls, copies, "--out", str(tmp_path / "out")]) == 2
+    assert "not one prepared sample" in capsys.readouterr().err and not (tmp_path / "out").exists()
+    walls, again = _rate_copies(tmp_path / "again", 2e-4)
+    assert rate.main(["--runs", walls, again, "--out", str(tmp_path / "out")]) == 2
+    assert "at I = 0.0002 twice" in capsys.readouterr().err and not (tmp_path / "out").exists()
