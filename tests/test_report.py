@@ -111,3 +111,17 @@ def test_the_seeds_plan_names_the_seeds_each_cell_needs_and_skips_an_angle_witho
     assert ("- seed2_rhombus at 1600 kPa, 2000 particles, peak: 5 seeds (sd 0.76; three seeds give +-1.90)") in text
     assert "end window (not critical): more than 100 seeds (sd 30.00; three seeds give +-74.52)" in text
     assert "critical state: " not in text  # no run measured its scatter
+
+
+def test_a_rate_series_shows_each_rates_bias_against_the_slowest_and_what_was_adopted(tmp_path):
+    folder = tmp_path / "studies" / "rate_2d" / "rate"
+    folder.mkdir(parents=True)
+    score = lambda m, h, n: {"mean_bias": m, "ci95_half_width": h, "n": n}  # noqa: E731
+    rate = {"reference_inertial": 1e-4, "samples": 3, "adopted": None, "methods": {
+        "I=0.0002": {"peak_friction_deg": score(0.31, 0.42, 3), "critical_friction_deg": score(-0.2, 0.9, 2)},
+        "I=0.0005": {"peak_friction_deg": score(0.9, 1.5, 3), "critical_friction_deg": score(float("nan"), float("inf"), 0)}}}
+    (folder / "rate.json").write_text(json.dumps(rate))
+    text = report.report(tmp_path)
+    assert ("- loading rate (studies/rate_2d/rate/rate.json, fig_rate.png; 3 samples, each loaded at every rate from one "
+            "preparation): bias against its run at I = 0.0001, mean +- 95 % [samples]: I=0.0002 peak +0.31 +- 0.42 [3], "
+            "critical -0.20 +- 0.90 [2]; I=0.0005 peak +0.90 +- 1.50 [3], critical - [0]; adopted: none (the slowest rate)") in text
