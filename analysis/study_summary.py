@@ -7,7 +7,7 @@ criterion judged over the last window (``ratio_slope`` per unit x, and the dilat
 ``DIR/provenance.json``; ``summary.csv`` also carries the micro-data of each analysed run
 (``analysis.json`` of ``scripts/analyze``, :data:`MICRO`) at the peak snapshot and over the critical
 window, or the end window when the critical state was not reached (``late_window`` says which),
-and the porosity's drift over that window, the sample's and its central window's (:data:`DRIFT_COLUMNS`).
+with the SFF predictions' relative errors there (:data:`SFF`), and the porosity's drift over that window, the sample's and its central window's (:data:`DRIFT_COLUMNS`).
 Reads only the run folders (never YADE). The curves are a figure script
 (``analysis/fig_curves.py``).
 """
@@ -35,7 +35,11 @@ COLUMNS = ["run", "scene", "shape", "confining_stress_pa", "seed", "status", "pe
 #: sliding contacts, mean mobilisation |f_t| / (mu f_n), strong-network share of the contacts.
 MICRO = ("z", "z_mechanical", "z_no_rattlers", "rattler_fraction", "sliding_fraction", "mean_mobilisation",
          "strong_fraction")
-MICRO_COLUMNS = ["late_window", *(f"{k}_{w}" for w in ("peak", "late") for k in MICRO)]
+#: The stress-force-fabric predictions of q/p (first order, and exact: :mod:`analysis.fabric`) relative
+#: to the contacts' own q/p (analysis.json's ``sff_relative_error_at_*``), at the peak and late.
+SFF = ("sff_first_order", "sff_exact")
+MICRO_COLUMNS = ["late_window", *(f"{k}_{w}" for w in ("peak", "late") for k in MICRO),
+                 *(f"{k}_error_{w}" for w in ("peak", "late") for k in SFF)]
 #: The porosity's drift over the late window (per unit of the loading variable), of the whole sample
 #: (the walls' volume) and of its central window (the middle half along each axis): a dilation the
 #: walls' boundary layers make shows in the first alone.
@@ -51,8 +55,10 @@ def micro(folder: Path) -> dict:
     a = json.loads(f.read_text())
     where = a.get("window_kind", "end")
     late = a.get(f"at_{where}", {})
+    sff = {w: a.get(f"sff_relative_error_at_{src}", {}) for w, src in (("peak", "peak"), ("late", where))}
     return {"late_window": where, **{f"{k}_peak": a.get("at_peak", {}).get(k, "") for k in MICRO},
-            **{f"{k}_late": late.get(k, "") for k in MICRO}}
+            **{f"{k}_late": late.get(k, "") for k in MICRO},
+            **{f"{k}_error_{w}": sff[w].get(k, "") for w in ("peak", "late") for k in SFF}}
 
 
 def drift(strain, walls, central, window) -> dict:

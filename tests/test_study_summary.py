@@ -38,13 +38,17 @@ def test_the_summary_carries_the_micro_data_at_peak_and_over_the_critical_or_end
     micro = lambda z: {k: z + j / 10 for j, k in enumerate(study_summary.MICRO)}  # noqa: E731
     records.write_json(tmp_path / "t" / "a" / "analysis.json", {"window_kind": "critical", "at_peak": micro(3.0),
                                                                "at_critical": micro(4.0)})
+    sff = lambda e: {"sff_first_order": e, "sff_exact": e / 4}  # noqa: E731
     records.write_json(tmp_path / "t" / "b" / "analysis.json", {"window_kind": "end", "at_peak": micro(5.0),
-                                                               "at_end": micro(6.0)})
+                                                               "at_end": micro(6.0), "sff_relative_error_at_peak": sff(0.08),
+                                                               "sff_relative_error_at_end": sff(-0.2)})
     assert study_summary.main([str(tmp_path / "t"), "--out", str(tmp_path / "out")]) == 0
     rows = {r["run"]: r for r in csv.DictReader(open(tmp_path / "out" / "summary.csv"))}
     assert rows["a"]["late_window"] == "critical" and rows["b"]["late_window"] == "end"
     assert float(rows["a"]["z_peak"]) == 3.0 and float(rows["a"]["rattler_fraction_late"]) == pytest.approx(4.3)
     assert float(rows["b"]["strong_fraction_peak"]) == pytest.approx(5.6) and float(rows["b"]["z_late"]) == 6.0
+    assert (float(rows["b"]["sff_first_order_error_peak"]), float(rows["b"]["sff_exact_error_late"])) == (0.08, -0.05)
+    assert rows["a"]["sff_exact_error_peak"] == ""  # analysed before the SFF was: no value, not a zero
 
 
 def test_an_unfinished_run_is_named(tmp_path):
