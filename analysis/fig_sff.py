@@ -6,6 +6,7 @@ import sys
 import numpy as np
 
 from .figures import label, main, plt
+from .study_summary import sff_errors
 
 #: The scenes whose studies get this figure (scripts/figures, the workflow, the README).
 SCENES = ("biaxial", "periodic_biaxial", "direct_shear")
@@ -19,10 +20,8 @@ def build(study):
         line, = a.plot(an["stress_ratio_contacts"], an["sff_exact"], "o", ms=3, label=label(r))
         a.plot(an["stress_ratio_contacts"], an["sff_first_order"], "x", ms=3, color=line.get_color())
         s = r["analysis_summary"]
-        where = s.get("window_kind", "critical")
-        rows.append({"run": r["name"], "window": where,
-                     **{f"{k}_at_{w}": s[f"sff_relative_error_at_{src}"][k] for k in ("sff_first_order", "sff_exact")
-                        for w, src in (("peak", "peak"), ("window", where))}})
+        rows.append({"run": r["name"], "window": s.get("window_kind", "end"),  # the late window: critical or end
+                     **{f"{k}_at_{'window' if w == 'late' else w}": v for (k, w), v in sff_errors(s).items()}})
     top = max(max(np.nanmax(r["analysis"]["stress_ratio_contacts"]) for r in study), 0.1)
     a.plot([0, top], [0, top], "k-", lw=0.8)
     a.fill_between([0, top], [0, 0.9 * top], [0, 1.1 * top], color="0.9")

@@ -27,6 +27,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -123,8 +124,8 @@ def figure(cases: list[dict], summary: dict):
             i, p = np.array(pts, float).T
             line, = ax.plot(i, p, "o-", ms=3, lw=1, color="C0" if shape == sorted({c["shape"] for c in cases})[0] else "C1",
                             label=f"{shape}" if seed == 1 else None)
-            if summary["adopted"] and len(summary["adopted_rates"]) == 2:
-                a, b = summary["adopted_rates"]
+            if summary["adopted"] and len(summary["adopted_rates"]) == 2 and set(summary["adopted_rates"]) <= set(i):
+                a, b = summary["adopted_rates"]  # a sample short of one of them (incomplete) has no line
                 pa, pb = p[list(i).index(a)], p[list(i).index(b)]
                 ax.plot([0, b], [extrapolate(a, pa, b, pb), pb], ":", color=line.get_color(), lw=0.8)
         ax.set_xlabel("inertial number I")
@@ -168,32 +169,39 @@ def _sample(run: dict) -> tuple[str, int, float]:
 
 def cases_of(loaded: list[dict], particles: int | None = None) -> list[dict]:
     """Collected study runs (:func:`analysis.runs.load`) as cases: the finished ones (of ``particles``
-    when given) of the samples run at two rates or more (another size or shape of the series is no
-    comparison), each sample named ``<shape>_<kPa>kPa_n<particles>`` with its seed.
+    when given) of the cells (shape, stress, particles) in which some sample ran at two rates or
+    more (another size or shape of the series is no comparison; a sample of such a cell short of a
+    rate stays, and :func:`study` lists it as incomplete), each sample named
+    ``<shape>_<kPa>kPa_n<particles>`` with its seed.
 
     Raises
     ------
     analysis.runs.RunError
-        When two runs of one sample and rate are given, or the runs of one sample did not start
-        from one prepared sample (their ``porosity0`` differs): the comparison would not be paired.
+        When a run did not record its inertial number or its porosity before loading, when two
+        runs of one sample and rate are given, or when the runs of one sample did not start from
+        one prepared sample (their ``porosity0`` differs): the comparison would not be paired.
     """
     out, first = [], {}
     for run in loaded:
         if run["summary"].get("status") != "done" or particles not in (None, runs.cell(run)[2]):
             continue
         sample, seed, inertial = _sample(run)
-        porosity = float(run["summary"]["porosity0"])
+        porosity = float(run["summary"].get("porosity0", math.nan))
+        if not (inertial > 0 and math.isfinite(porosity)):
+            raise runs.RunError(f"{run['name']}: no inertial number ({inertial:g}) or porosity before loading "
+                                f"({porosity:g}) recorded; rerun its table line")
         name, p0, rates = first.setdefault((sample, seed), (run["name"], porosity, set()))
         if inertial in rates:
             raise runs.RunError(f"{run['name']} and {name}: one sample ({sample}, seed {seed}) at I = {inertial:g} "
                                 "twice; give each rate's runs once")
-        if abs(porosity - p0) > 1e-9 * abs(p0):
+        if not abs(porosity - p0) <= 1e-9 * abs(p0):
             raise runs.RunError(f"{run['name']} (porosity {porosity!r} before loading) and {name} ({p0!r}): not one "
                                 "prepared sample, so the rates are not paired; run both lines with the same "
                                 "preparation parameters (table columns) and seed")
         rates.add(inertial)
         out.append(_case(run, sample, seed, inertial))
-    return [c for c in out if len(first[c["shape"], c["seed"]][2]) > 1]
+    compared = {sample for (sample, _), (_, _, rates) in first.items() if len(rates) > 1}
+    return [c for c in out if c["shape"] in compared]
 
 
 def main(argv=None) -> int:
@@ -207,16 +215,19 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     if (a.root is None) == (a.runs is None):
         ap.error("give either ROOT (a --rate study folder) or --runs FOLDER [FOLDER ...]")
+    if a.particles is not None and not a.runs:
+        ap.error("--particles selects among --runs' folders; a --rate study folder has one size")
     out = Path(a.out)
     if a.runs:
-        loaded = {Path(f) / r["name"]: r for f in a.runs for r in runs.load_each(f)[0]}
         try:
+            loaded = {Path(f) / r["name"]: r for f in a.runs for r in runs.load_each(f)[0]}
             cases = cases_of(list(loaded.values()), a.particles)
         except runs.RunError as err:
             print(f"[rate] {err}", file=sys.stderr)
             return 2
         used = {(c["shape"], c["seed"], c["inertial"]) for c in cases}
-        inputs = [folder / x for folder, r in loaded.items() if _sample(r) in used for x in ("summary.json", "history.csv")]
+        inputs = [folder / x for folder, r in loaded.items() if _sample(r) in used
+                  for x in ("params.json", "summary.json", "history.csv")]
         source = " ".join(records.portable_path(f) for f in a.runs)
         params = {"runs": [records.portable_path(f) for f in a.runs], "particles": a.particles}
     else:
@@ -227,10 +238,11 @@ def main(argv=None) -> int:
         print(f"[rate] {source}: finished runs at fewer than two rates; nothing to compare", file=sys.stderr)
         return 1
     rows, summary = study(cases)
+    fig = figure(cases, summary)  # before any output: a failure leaves the folder as it was
     records.write_csv(out / "rate_cases.csv", cases)
     records.write_csv(out / "rate.csv", rows)
     records.write_json(out / "rate.json", summary)
-    records.write_figure(out / "fig_rate.png", figure(cases, summary), "analysis/rate.py")
+    records.write_figure(out / "fig_rate.png", fig, "analysis/rate.py")
     records.write_json(out / "provenance.json", records.provenance(inputs, {"tolerance_deg": TOLERANCE, **params}))
     print(f"[rate] adopted: {summary['adopted']}", file=sys.stderr)
     return 0

@@ -138,7 +138,7 @@ def headlines(results: Path) -> dict[str, list[str]]:
                            *h.read_text().splitlines()[4:]]
         if (z := h.parent / "size.json").is_file():  # the size convergence behind those cells (analysis/size.py)
             out["studies"] += ["", f"Size convergence ({h.parent.name}/size.md, fig_size.png): " + "; ".join(
-                f"{c['shape']} at {c['confining_stress_pa'] / 1e3:g} kPa: {size.verdict(c)}"
+                f"{size.label((c['shape'], c['confining_stress_pa'], c.get('inertial', -1)))}: {size.verdict(c)}"
                 + (f", {inf}" if (inf := size.at_infinity(c)) else "") for c in json.loads(z.read_text()))]
     for sc in _current((results / "studies").glob("*/scenes.json")):  # which scene gives the critical values
         d = json.loads(sc.read_text())

@@ -122,11 +122,11 @@ def markdown(plans: dict, half_width: float, sources: list[str]) -> str:
            f"From the seeds' scatter in {', '.join(f'`{s}`' for s in sources)}, each series pooled over its sizes as 1 / sqrt(N) (analysis/seeds.py): per "
            f"angle and target size, the sd, its one-sided 95 % upper bound, the half-width three seeds are expected "
            f"to give, and the seeds for +-{half_width:g} degrees at the sd and at its bound.", "",
-           "| shape | sigma (kPa) | angle | particles | sd (deg) [dof] | sd upper | 3 seeds: half-width | "
-           f"seeds for +-{half_width:g} | at the upper sd |", "|---|---|---|---|---|---|---|---|---|"]
-    for (shape, stress), rows in plans.items():
+           "| shape | sigma (kPa) | I | angle | particles | sd (deg) [dof] | sd upper | 3 seeds: half-width | "
+           f"seeds for +-{half_width:g} | at the upper sd |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for (shape, stress, inertial), rows in plans.items():
         for r in rows:
-            out.append(f"| {shape} | {stress / 1e3:g} | {size.LABELS[r['output']]} | {r['particles']} | "
+            out.append(f"| {shape} | {stress / 1e3:g} | {inertial:g} | {size.LABELS[r['output']]} | {r['particles']} | "
                        f"{number(r['sd'])} [{r['dof']}] | {number(r['sd_upper'])} | "
                        f"{number(r['three_seeds_half_width'])} | {_count(r['seeds'], r['sd'])} | "
                        f"{_count(r['seeds_upper'], r['sd_upper'])} |")
@@ -160,7 +160,7 @@ def main(argv=None) -> int:
     plans = {key: plan(rows, a.at, a.half_width) for key, rows in sorted(groups.items())}
     out, sources = Path(a.out), [records.portable_path(f) for f in a.runs_dirs]
     records.write_json(out / "seeds_plan.json", {"half_width_deg": a.half_width, "sources": sources, "cells": [
-        {"shape": k[0], "confining_stress_pa": k[1], "plan": v} for k, v in plans.items()]})
+        {"shape": k[0], "confining_stress_pa": k[1], "inertial": k[2], "plan": v} for k, v in plans.items()]})
     records.write_text(out / "seeds_plan.md", markdown(plans, a.half_width, sources))
     records.write_json(out / "seeds_plan_provenance.json", records.provenance(
         summaries, {"runs_dirs": sources, "at": a.at, "half_width_deg": a.half_width}))

@@ -34,7 +34,7 @@ from shapes import records
 from . import intervals, runs
 from .intervals import number
 
-__all__ = ["TOLERANCE", "by_size", "steps", "extrapolate", "study_size", "rows_of", "main"]
+__all__ = ["TOLERANCE", "by_size", "steps", "extrapolate", "study_size", "rows_of", "label", "main"]
 
 #: Largest change to the next size for a converged size (degrees): the angles the verdict is on.
 TOLERANCE = {"peak_friction_deg": 0.5, "critical_friction_deg": 1.0}
@@ -182,7 +182,9 @@ LABELS = {"peak_friction_deg": "peak", "critical_friction_deg": "critical state"
 
 
 def rows_of(table: list[dict]) -> dict[tuple, list[dict]]:
-    """The finished runs of a size series as :func:`study_size` rows, per (shape, confining stress).
+    """The finished runs of a size series as :func:`study_size` rows, per (shape, confining stress,
+    inertial number): runs of one shape and stress at two loading rates are two series (a table of
+    rates, such as ``rate_2d``, gives one size per cell), never one cell of twice the seeds.
 
     Parameters
     ----------
@@ -192,7 +194,7 @@ def rows_of(table: list[dict]) -> dict[tuple, list[dict]]:
     Returns
     -------
     dict
-        (shape, stress in Pa) -> rows with ``n`` (the run's particles), ``dim`` (3 for direct
+        (shape, stress in Pa, inertial number: -1 where the run did not record it) -> rows with ``n`` (the run's particles), ``dim`` (3 for direct
         shear, the biaxial run's ``dim``), the peak angle, the critical (direct shear: residual)
         angle (NaN unless the run reached it) and the end window's angle, in degrees.
     """
@@ -202,7 +204,7 @@ def rows_of(table: list[dict]) -> dict[tuple, list[dict]]:
         if s.get("status") != "done":
             continue
         d = runs.describe(r)
-        out.setdefault((d["shape"], float(d["confining_stress_pa"])), []).append(
+        out.setdefault((d["shape"], float(d["confining_stress_pa"]), runs.cell(r)[3]), []).append(
             {"n": int(s.get("n_particles") or r["params"]["n"]), "peak_friction_deg": float(s["peak_friction_deg"]),
              "dim": 3 if d["kind"] == "shear" else int(r["params"].get("dim", 2)),
              "critical_friction_deg": float(s["critical_friction_deg"]) if s.get("critical_reached") else math.nan,
@@ -226,11 +228,18 @@ def at_infinity(res: dict) -> str:
     return f"at N -> infinity (N^(-1/d) fit) {', '.join(parts)}" if parts else ""
 
 
+def label(key: tuple) -> str:
+    """A series' cell in words: ``seed2_rhombus at 1600 kPa, I = 0.0002`` (the rate left out where
+    the runs did not record it)."""
+    shape, stress, inertial = key
+    return f"{shape} at {stress / 1e3:g} kPa" + (f", I = {inertial:g}" if inertial > 0 else "")
+
+
 def markdown(results: dict) -> str:
     """Per cell and angle: the size steps with their intervals, the verdict and phi_inf."""
     out = []
-    for (shape, stress), res in results.items():
-        out += [f"## {shape} at {stress / 1e3:g} kPa", "",
+    for key, res in results.items():
+        out += [f"## {label(key)}", "",
                 f"Study size (both angles within tolerance with their intervals): {verdict(res)}", "",
                 "| angle | N -> next | change (deg) | 95 % half-width | tolerance | phi_inf (N^(-1/d) fit) |", "|---|---|---|---|---|---|"]
         for o in OUTPUTS:
@@ -251,14 +260,14 @@ def figure(results: dict, dims: dict):
     from analysis.figures import plt  # matplotlib only where a figure is drawn
     fig, axes = plt.subplots(1, len(OUTPUTS), figsize=(5.5 * len(OUTPUTS), 4.2), squeeze=False)
     for ax, o in zip(axes[0], OUTPUTS):
-        for k, ((shape, stress), res) in enumerate(results.items()):
+        for k, (key, res) in enumerate(results.items()):
             cells = [c for c in res[o]["cells"] if math.isfinite(c["mean"])]
             if not cells:
                 continue
-            x = np.array([c["particles"] ** (-1 / dims[(shape, stress)]) for c in cells])
+            x = np.array([c["particles"] ** (-1 / dims[key]) for c in cells])
             err = [c["half_width"] if math.isfinite(c["half_width"]) else 0.0 for c in cells]
             ax.errorbar(x, [c["mean"] for c in cells], yerr=err, fmt="o", color=f"C{k % 10}", capsize=3,
-                        label=f"{shape} {stress / 1e3:g} kPa")
+                        label=label(key).replace(" at ", " "))
             e = res[o]["extrapolation"]
             if math.isfinite(e["phi_inf"]):
                 xs = np.linspace(0, x.max(), 20)
@@ -290,12 +299,13 @@ def main(argv=None) -> int:
         return 2
     dims = {key: rows[0]["dim"] for key, rows in groups.items()}
     results = {key: study_size(rows, tolerance=tolerance, dim=dims[key]) for key, rows in sorted(groups.items())}
-    table = [{"shape": shape, "confining_stress_pa": stress, "output": o, "particles": c["particles"], "seeds": c["n"],
-              "mean": c["mean"], "sd": c["sd"], "half_width": c["half_width"]}
-             for (shape, stress), res in results.items() for o in OUTPUTS for c in res[o]["cells"]]
+    table = [{"shape": shape, "confining_stress_pa": stress, "inertial": inertial, "output": o, "particles": c["particles"],
+              "seeds": c["n"], "mean": c["mean"], "sd": c["sd"], "half_width": c["half_width"]}
+             for (shape, stress, inertial), res in results.items() for o in OUTPUTS for c in res[o]["cells"]]
     out = Path(a.out)
     records.write_csv(out / "size.csv", table)
-    records.write_json(out / "size.json", [{"shape": k[0], "confining_stress_pa": k[1], **v} for k, v in results.items()])
+    records.write_json(out / "size.json", [{"shape": k[0], "confining_stress_pa": k[1], "inertial": k[2], **v}
+                                           for k, v in results.items()])
     records.write_text(out / "size.md", f"# Size convergence of {Path(a.runs_dir).parent.name}\n\n"
                        "Per size the mean over the seeds; a step is the change of the mean to the next size with the "
                        "95 % Welch interval; converged where the whole interval is within the tolerance "

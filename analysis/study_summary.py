@@ -39,7 +39,7 @@ MICRO = ("z", "z_mechanical", "z_no_rattlers", "rattler_fraction", "sliding_frac
 #: to the contacts' own q/p (analysis.json's ``sff_relative_error_at_*``), at the peak and late.
 SFF = ("sff_first_order", "sff_exact")
 MICRO_COLUMNS = ["late_window", *(f"{k}_{w}" for w in ("peak", "late") for k in MICRO),
-                 *(f"{k}_error_{w}" for w in ("peak", "late") for k in SFF)]
+                 *(f"{k}_error_{w}" for k in SFF for w in ("peak", "late"))]
 #: The porosity's drift over the late window (per unit of the loading variable), of the whole sample
 #: (the walls' volume) and of its central window (the middle half along each axis): a dilation the
 #: walls' boundary layers make shows in the first alone.
@@ -55,10 +55,18 @@ def micro(folder: Path) -> dict:
     a = json.loads(f.read_text())
     where = a.get("window_kind", "end")
     late = a.get(f"at_{where}", {})
-    sff = {w: a.get(f"sff_relative_error_at_{src}", {}) for w, src in (("peak", "peak"), ("late", where))}
     return {"late_window": where, **{f"{k}_peak": a.get("at_peak", {}).get(k, "") for k in MICRO},
             **{f"{k}_late": late.get(k, "") for k in MICRO},
-            **{f"{k}_error_{w}": sff[w].get(k, "") for w in ("peak", "late") for k in SFF}}
+            **{f"{k}_error_{w}": v for (k, w), v in sff_errors(a).items()}}
+
+
+def sff_errors(analysis: dict) -> dict:
+    """The SFF predictions' relative errors of an ``analysis.json`` (:data:`SFF` x ``peak``/``late``
+    -> error, ``""`` where it has none): at the peak, and ``late`` over its critical window, or its
+    end window when the run did not reach the critical state (its ``window_kind``)."""
+    where = analysis.get("window_kind", "end")
+    return {(k, w): analysis.get(f"sff_relative_error_at_{src}", {}).get(k, "")
+            for k in SFF for w, src in (("peak", "peak"), ("late", where))}
 
 
 def drift(strain, walls, central, window) -> dict:

@@ -3,6 +3,7 @@ import csv
 import json
 import math
 import shutil
+from pathlib import Path
 
 import pytest
 from scipy.stats import t
@@ -151,12 +152,12 @@ def test_rate_study_counts_critical_bias_only_where_the_critical_state_was_reach
     assert m["end_friction_deg"]["n"] == 3 and summary["adopted"] is None and summary["adopted_rates"] == [1e-4]
 
 
-def _rate_copies(tmp_path, inertial, porosity_shift=0.0):
+def _rate_copies(tmp_path, inertial, porosity_shift=0.0, seeds=(1, 2, 3)):
     """size_2d's committed n = 1600 disc runs, and copies of them as another table's lines at
     ``inertial`` (the same histories: a rate that changes nothing), ``porosity_shift`` added to
     the copies' porosity before loading."""
     src = records.REPO / "results/studies/size_2d/runs"
-    for run in sorted(src.glob("circular_1600kPa_n1600_seed*")):
+    for run in (src / f"circular_1600kPa_n1600_seed{k}" for k in seeds):
         copy = tmp_path / "rate" / run.name.replace("_seed", f"_I{inertial:g}_seed")
         shutil.copytree(run, copy)
         for name, key, value in (("params.json", "inertial", inertial), ("summary.json", "porosity0", None)):
@@ -168,8 +169,8 @@ def _rate_copies(tmp_path, inertial, porosity_shift=0.0):
 
 def test_rate_on_collected_runs_pairs_each_seed_with_itself_and_a_rate_that_changes_nothing_has_no_bias(tmp_path):
     from analysis import rate
-    walls, copies = _rate_copies(tmp_path, 4e-4)
-    assert rate.main(["--runs", walls, copies, "--particles", "1600", "--out", str(tmp_path / "out")]) == 0
+    series, copies = _rate_copies(tmp_path, 4e-4)
+    assert rate.main(["--runs", series, copies, "--particles", "1600", "--out", str(tmp_path / "out")]) == 0
     s = json.loads((tmp_path / "out" / "rate.json").read_text())
     assert s["reference_inertial"] == 2e-4 and s["samples"] == 3 and s["incomplete_samples"] == []
     m = s["methods"]["I=0.0004"]
@@ -179,14 +180,44 @@ def test_rate_on_collected_runs_pairs_each_seed_with_itself_and_a_rate_that_chan
     cases = list(csv.DictReader(open(tmp_path / "out" / "rate_cases.csv")))
     assert {c["shape"] for c in cases} == {"seed2_circular_1600kPa_n1600"} and len(cases) == 6
     inputs = json.loads((tmp_path / "out" / "provenance.json").read_text())["inputs"]
-    assert len(inputs) == 12  # the six runs' summaries and histories, not the other sizes'
+    assert len(inputs) == 18  # the six runs' params, summaries and histories, not the other sizes'
 
 
 def test_rate_on_collected_runs_refuses_runs_of_two_prepared_samples_before_writing(tmp_path, capsys):
     from analysis import rate
-    walls, copies = _rate_copies(tmp_path, 4e-4, porosity_shift=1e-4)
-    assert rate.main(["--runs", walls, copies, "--out", str(tmp_path / "out")]) == 2
+    series, copies = _rate_copies(tmp_path, 4e-4, porosity_shift=1e-4)
+    assert rate.main(["--runs", series, copies, "--out", str(tmp_path / "out")]) == 2
     assert "not one prepared sample" in capsys.readouterr().err and not (tmp_path / "out").exists()
-    walls, again = _rate_copies(tmp_path / "again", 2e-4)
-    assert rate.main(["--runs", walls, again, "--out", str(tmp_path / "out")]) == 2
+    series, again = _rate_copies(tmp_path / "again", 2e-4)
+    assert rate.main(["--runs", series, again, "--out", str(tmp_path / "out")]) == 2
     assert "at I = 0.0002 twice" in capsys.readouterr().err and not (tmp_path / "out").exists()
+
+
+def test_rate_on_collected_runs_keeps_a_sample_short_of_a_rate_as_incomplete(tmp_path):
+    from analysis import rate
+    series, copies = _rate_copies(tmp_path, 4e-4, seeds=(1, 2))
+    assert rate.main(["--runs", series, copies, "--out", str(tmp_path / "out")]) == 0
+    s = json.loads((tmp_path / "out" / "rate.json").read_text())
+    # seed 3 has only its 2e-4 run: not scored, but named; the rhombus and the other sizes ran at one rate alone
+    assert s["samples"] == 2 and s["incomplete_samples"] == ["seed2_circular_1600kPa_n1600_s3"]
+    assert s["methods"]["I=0.0004"]["peak_friction_deg"]["n"] == 2
+
+
+def test_rate_figure_draws_no_extrapolation_for_a_sample_short_of_the_adopted_pair():
+    from analysis import rate
+    cases = [{"shape": "discs", "seed": k, "inertial": i, **{o: 20.0 + 1000 * i for o in rate.OUTPUTS}}
+             for k in (1, 2) for i in (1e-4, 2e-4, 5e-4) if not (k == 2 and i == 5e-4)]
+    fig = rate.figure(cases, {"adopted": "extrapolated 0.0002,0.0005", "adopted_rates": [2e-4, 5e-4]})
+    dotted = [ln for ln in fig.axes[0].get_lines() if ln.get_linestyle() == ":"]
+    assert len(dotted) == 1 and dotted[0].get_ydata()[0] == pytest.approx(20.0)  # seed 1's line to I = 0
+
+
+def test_rate_on_collected_runs_refuses_a_run_that_did_not_record_its_rate(tmp_path, capsys):
+    from analysis import rate
+    series, copies = _rate_copies(tmp_path, 4e-4)
+    run = next(Path(copies).iterdir())
+    params = json.loads((run / "params.json").read_text())
+    del params["inertial"]
+    (run / "params.json").write_text(json.dumps(params))
+    assert rate.main(["--runs", series, copies, "--out", str(tmp_path / "out")]) == 2
+    assert "no inertial number" in capsys.readouterr().err and not (tmp_path / "out").exists()

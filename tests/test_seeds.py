@@ -59,7 +59,7 @@ def test_the_committed_size_series_plan_pools_the_sds_of_each_series_size_table(
     rhombus = next(r for r in cells["seed2_rhombus"] if r["output"] == "peak_friction_deg")
     assert rhombus["seeds"] > 3  # three seeds are not enough
     text = (tmp_path / "seeds_plan.md").read_text()
-    assert "| seed2_rhombus | 1600 | peak | 2000 |" in text and "| spheres | 1600 | peak | 2000 |" in text
+    assert "| seed2_rhombus | 1600 | 0.0002 | peak | 2000 |" in text and "| spheres | 1600 | 0.0002 | peak | 2000 |" in text
 
 
 def test_a_series_given_twice_is_refused_before_anything_is_written(tmp_path, capsys):
