@@ -16,8 +16,7 @@ def build(study):
     for k, r in enumerate(study):
         an, color = r["analysis"], f"C{k % 10}"
         window = r["analysis_summary"].get("window_used")
-        drift = (study_summary.drift(an["strain"], an["porosity_walls"], an["porosity_central"], window) if window
-                 else {c: "" for c in study_summary.DRIFT_COLUMNS})
+        drift = study_summary.drift(an["strain"], an["porosity_walls"], an["porosity_central"], window)
         slopes = (f" ({drift['porosity_walls_slope']:+.3f}, {drift['porosity_central_slope']:+.3f})"
                   if drift["porosity_walls_slope"] != "" else "")
         a.plot(an["strain"], an["porosity_walls"], lw=1, color=color, label=label(r) + slopes)

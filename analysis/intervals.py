@@ -123,12 +123,14 @@ def paired_difference(a, b, level: float = 0.95) -> dict:
     return mean_interval(a - b, level)
 
 
-def pm(mean: float, half_width: float) -> str:
-    """A value and its half-width as the study tables write them: ``m +- h`` (one decimal), ``m``
-    alone when the half-width is not finite (one run), ``-`` when the value is not."""
+def pm(mean: float, half_width: float, digits: int = 1, signed: bool = False) -> str:
+    """A value and its half-width as the study tables write them: ``m +- h`` (``digits`` decimals;
+    ``signed``: the value with its sign, as a difference or bias), ``m`` alone when the half-width
+    is not finite (one run), ``-`` when the value is not."""
     if not math.isfinite(mean):
         return "-"
-    return f"{mean:.1f} +- {half_width:.1f}" if math.isfinite(half_width) else f"{mean:.1f}"
+    m = f"{mean:{'+' if signed else ''}.{digits}f}"
+    return f"{m} +- {half_width:.{digits}f}" if math.isfinite(half_width) else m
 
 
 def number(v, digits: int = 2) -> str:

@@ -167,9 +167,9 @@ def _sample(run: dict) -> tuple[str, int, float]:
     return f"{shape}_{stress / 1e3:g}kPa_n{n}", int(runs.describe(run)["seed"]), inertial
 
 
-def cases_of(loaded: list[dict], particles: int | None = None) -> list[dict]:
+def cases_of(loaded: list[dict], particles: int | None = None, rates=None) -> list[dict]:
     """Collected study runs (:func:`analysis.runs.load`) as cases: the finished ones (of ``particles``
-    when given) of the cells (shape, stress, particles) in which some sample ran at two rates or
+    and at ``rates`` when given) of the cells (shape, stress, particles) in which some sample ran at two rates or
     more (another size or shape of the series is no comparison; a sample of such a cell short of a
     rate stays, and :func:`study` lists it as incomplete), each sample named
     ``<shape>_<kPa>kPa_n<particles>`` with its seed.
@@ -186,21 +186,23 @@ def cases_of(loaded: list[dict], particles: int | None = None) -> list[dict]:
         if run["summary"].get("status") != "done" or particles not in (None, runs.cell(run)[2]):
             continue
         sample, seed, inertial = _sample(run)
+        if rates is not None and not any(math.isclose(inertial, r, rel_tol=1e-9) for r in rates):
+            continue
         porosity = float(run["summary"].get("porosity0", math.nan))
         if not (inertial > 0 and math.isfinite(porosity)):
             raise runs.RunError(f"{run['name']}: no inertial number ({inertial:g}) or porosity before loading "
                                 f"({porosity:g}) recorded; rerun its table line")
-        name, p0, rates = first.setdefault((sample, seed), (run["name"], porosity, set()))
-        if inertial in rates:
+        name, p0, seen = first.setdefault((sample, seed), (run["name"], porosity, set()))
+        if inertial in seen:
             raise runs.RunError(f"{run['name']} and {name}: one sample ({sample}, seed {seed}) at I = {inertial:g} "
                                 "twice; give each rate's runs once")
         if not abs(porosity - p0) <= 1e-9 * abs(p0):
             raise runs.RunError(f"{run['name']} (porosity {porosity!r} before loading) and {name} ({p0!r}): not one "
                                 "prepared sample, so the rates are not paired; run both lines with the same "
                                 "preparation parameters (table columns) and seed")
-        rates.add(inertial)
+        seen.add(inertial)
         out.append(_case(run, sample, seed, inertial))
-    compared = {sample for (sample, _), (_, _, rates) in first.items() if len(rates) > 1}
+    compared = {sample for (sample, _), (_, _, seen) in first.items() if len(seen) > 1}
     return [c for c in out if c["shape"] in compared]
 
 
@@ -211,17 +213,20 @@ def main(argv=None) -> int:
                     help="instead of ROOT: collected study run folders whose lines differ in their inertial number "
                          "(e.g. results/studies/size_2d/runs results/studies/rate_2d/runs)")
     ap.add_argument("--particles", type=int, help="with --runs: only the runs of this size")
+    ap.add_argument("--rates", type=float, nargs="+", metavar="I",
+                    help="with --runs: only the runs at these inertial numbers (the slowest of them the reference; "
+                         "e.g. two rates on every seed while a third is run on some)")
     ap.add_argument("--out", required=True)
     a = ap.parse_args(argv)
     if (a.root is None) == (a.runs is None):
         ap.error("give either ROOT (a --rate study folder) or --runs FOLDER [FOLDER ...]")
-    if a.particles is not None and not a.runs:
-        ap.error("--particles selects among --runs' folders; a --rate study folder has one size")
+    if (a.particles is not None or a.rates) and not a.runs:
+        ap.error("--particles and --rates select among --runs' folders; give --runs")
     out = Path(a.out)
     if a.runs:
         try:
             loaded = {Path(f) / r["name"]: r for f in a.runs for r in runs.load_each(f)[0]}
-            cases = cases_of(list(loaded.values()), a.particles)
+            cases = cases_of(list(loaded.values()), a.particles, a.rates)
         except runs.RunError as err:
             print(f"[rate] {err}", file=sys.stderr)
             return 2
@@ -229,7 +234,7 @@ def main(argv=None) -> int:
         inputs = [folder / x for folder, r in loaded.items() if _sample(r) in used
                   for x in ("params.json", "summary.json", "history.csv")]
         source = " ".join(records.portable_path(f) for f in a.runs)
-        params = {"runs": [records.portable_path(f) for f in a.runs], "particles": a.particles}
+        params = {"runs": [records.portable_path(f) for f in a.runs], "particles": a.particles, "rates": a.rates}
     else:
         root = Path(a.root)
         cases, source, params = read_cases(root), records.portable_path(root), {}

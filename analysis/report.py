@@ -83,14 +83,6 @@ def _num(v, fmt="{:.1f}") -> str:
     return "-" if math.isnan(x) else fmt.format(x)
 
 
-def _signed(score: dict) -> str:
-    """A rate method's mean bias and 95 % half-width (:func:`analysis.rate.score`), ``-`` without one."""
-    m, h = score["mean_bias"], score["ci95_half_width"]
-    if m is None or not math.isfinite(m):
-        return "-"
-    return f"{m:+.2f} +- {h:.2f}" if math.isfinite(h) else f"{m:+.2f}"
-
-
 def headlines(results: Path) -> dict[str, list[str]]:
     """Markdown lines of headline numbers per section (what exists of them).
 
@@ -168,7 +160,8 @@ def headlines(results: Path) -> dict[str, list[str]]:
                 f"the longest {t['longest_hours']:.1f} h; `{t['command']}`" for t in left]
     for rj in _current([*(results / "numerics").glob("rate/rate.json"), *(results / "studies").glob("*/rate/rate.json")]):
         d = json.loads(rj.read_text())  # the loading rate's bias, each rate against the slowest: analysis.rate
-        bias = lambda m, o: f"{o.split('_')[0]} {_signed(m[o])} [{m[o]['n']}]"  # noqa: E731
+        bias = lambda m, o: (f"{o.split('_')[0]} {intervals.pm(m[o]['mean_bias'], m[o]['ci95_half_width'], 2, signed=True)}"  # noqa: E731
+                             f" [{m[o]['n']}]")
         out[rj.relative_to(results).parts[0]].append(  # numerics (the 200-particle study) or studies (a series)
             f"- loading rate ({rj.parent.relative_to(results)}/rate.json, fig_rate.png; {d['samples']} samples, each "
             f"loaded at every rate from one preparation): "

@@ -46,18 +46,25 @@ MICRO_COLUMNS = ["late_window", *(f"{k}_{w}" for w in ("peak", "late") for k in 
 DRIFT_COLUMNS = ["porosity_walls_slope", "porosity_central_slope"]
 
 
-def micro(folder: Path) -> dict:
-    """The :data:`MICRO_COLUMNS` of an analysed run folder (empty strings when it has no
-    ``analysis.json``): at the peak snapshot, and ``late`` over the critical or end window."""
-    f = folder / "analysis.json"
-    if not f.is_file():
-        return {k: "" for k in MICRO_COLUMNS}
-    a = json.loads(f.read_text())
-    where = a.get("window_kind", "end")
-    late = a.get(f"at_{where}", {})
-    return {"late_window": where, **{f"{k}_peak": a.get("at_peak", {}).get(k, "") for k in MICRO},
+def late_columns(folder: Path) -> dict:
+    """The :data:`MICRO_COLUMNS` and :data:`DRIFT_COLUMNS` of an analysed run folder, from one read
+    of its ``analysis.json`` (and its ``analysis.csv`` for the drift); empty strings where it has
+    none (not analysed, or analysed before a column existed)."""
+    try:
+        a = json.loads((folder / "analysis.json").read_text())
+    except (OSError, ValueError):
+        return {k: "" for k in MICRO_COLUMNS + DRIFT_COLUMNS}
+    return {**micro(a), **porosity_drift(folder, a.get("window_used"))}
+
+
+def micro(analysis: dict) -> dict:
+    """The :data:`MICRO_COLUMNS` of an ``analysis.json``: at the peak snapshot, and ``late`` over
+    the critical or end window."""
+    where = analysis.get("window_kind", "end")
+    late = analysis.get(f"at_{where}", {})
+    return {"late_window": where, **{f"{k}_peak": analysis.get("at_peak", {}).get(k, "") for k in MICRO},
             **{f"{k}_late": late.get(k, "") for k in MICRO},
-            **{f"{k}_error_{w}": v for (k, w), v in sff_errors(a).items()}}
+            **{f"{k}_error_{w}": v for (k, w), v in sff_errors(analysis).items()}}
 
 
 def sff_errors(analysis: dict) -> dict:
@@ -77,15 +84,17 @@ def drift(strain, walls, central, window) -> dict:
     ----------
     strain, walls, central : (n,) array_like
         Per snapshot: the loading variable, the sample's porosity and its central window's.
-    window : (2,) array_like
-        The late window (loading variable), ends included.
+    window : (2,) array_like or None
+        The late window (loading variable), ends included; None for a run without one.
 
     Returns
     -------
     dict
         ``porosity_walls_slope`` and ``porosity_central_slope`` (porosity per unit of the loading
-        variable); empty strings with fewer than three snapshots inside.
+        variable); empty strings without a window or with fewer than three snapshots inside.
     """
+    if window is None:
+        return {k: "" for k in DRIFT_COLUMNS}
     x = np.asarray(strain, float)
     inside = (x >= window[0] - 1e-9) & (x <= window[1] + 1e-9)
     if inside.sum() < 3:
@@ -94,11 +103,11 @@ def drift(strain, walls, central, window) -> dict:
             for k, y in zip(DRIFT_COLUMNS, (walls, central))}
 
 
-def porosity_drift(folder: Path) -> dict:
-    """:func:`drift` of an analysed run folder (``analysis.csv``'s ``strain``, ``porosity_walls``
-    and ``porosity_central``, ``analysis.json``'s ``window_used``); empty strings without them."""
+def porosity_drift(folder: Path, window) -> dict:
+    """:func:`drift` of an analysed run folder over ``window`` (``analysis.json``'s ``window_used``),
+    from its ``analysis.csv``'s ``strain``, ``porosity_walls`` and ``porosity_central``; empty
+    strings without them."""
     try:
-        window = json.loads((folder / "analysis.json").read_text())["window_used"]
         with open(folder / "analysis.csv") as f:
             table = list(csv.DictReader(f))
         return drift(*([float(r[k]) for r in table] for k in ("strain", "porosity_walls", "porosity_central")), window)
@@ -148,8 +157,7 @@ def main(argv=None) -> int:
         records.report_failures(out / "failures.csv", failures, "summarise-runs")
         print(f"summarise-runs: no run could be summarised; {out / 'summary.csv'} left as it was", file=sys.stderr)
         return 2
-    records.write_csv(out / "summary.csv", [{**r, **micro(Path(a.table_dir) / r["run"]),
-                                             **porosity_drift(Path(a.table_dir) / r["run"])} for r in body],
+    records.write_csv(out / "summary.csv", [{**r, **late_columns(Path(a.table_dir) / r["run"])} for r in body],
                       COLUMNS + MICRO_COLUMNS + DRIFT_COLUMNS)
     fmt = lambda v: f"{v:.3g}" if isinstance(v, float) and math.isfinite(v) else str(v)  # noqa: E731
     md = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]

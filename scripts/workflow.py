@@ -45,6 +45,8 @@ DERIVED = {"analysis.csv", "analysis.json"}
 LIB2D, SEA = "results/clumps/library_2d/seed2_*.npz", "results/clumps/library_3d/sea/*.npz"
 #: the size series whose seeds' scatter plans the seeds of the tables (analysis/seeds.py)
 SIZE_SERIES = ("results/studies/size_2d/runs", "results/studies/size_3d/runs")
+#: the run folders of the loading-rate series at 1600 discs (analysis/rate.py --runs): 2e-4 in the size series
+RATE_SERIES = ("results/studies/size_2d/runs", "results/studies/rate_2d/runs")
 #: walls_vs_periodic's hours: its n = 800 lines 2.4 h (size_2d's 10.5 h by particle-steps, those
 #: lines 4800 / 36000 of them, times 1.7, the periodic cell's cost per particle-step over the walls'),
 #: its n = 1600 lines about 4 h on 2 cores (scripts/study-chunk --status calibrated on the n = 800 ones)
@@ -144,15 +146,17 @@ def steps(full: bool) -> list[Step]:
                  ["yade_cases/tables/strain_length.table", LIB2D], [], ["results/studies/strain_length"],
                  7.3 * 3600, clean=False),
             # the loading rate where the critical state holds: size_2d's n = 1600 discs again at I = 5e-4 and 1e-4, the
-            # same prepared samples (3 x 25 min + 3 x 100 min on one core, /2 cores), judged with the size series' 2e-4
+            # same prepared samples (measured on one core: 9-10 min a 5e-4 line, 38-40 min a 1e-4 line; /2 cores),
+            # judged with the size series' 2e-4: against the slowest rate, and 5e-4 against 2e-4 alone
             Step("rate_2d", [["scripts/study-chunk", "yade_cases/tables/rate_2d.table", "yade_cases/biaxial.py",
                               "--until-done"]], ["yade_cases/tables/rate_2d.table", LIB2D], [], ["results/studies/rate_2d"],
-                 3.2 * 3600, clean=False),
-            Step("rate_at_1600", [[sys.executable, "-m", "analysis.rate", "--runs", "results/studies/size_2d/runs",
-                                   "results/studies/rate_2d/runs", "--particles", "1600", "--out",
-                                   "results/studies/rate_2d/rate"]],
-                 ["results/studies/size_2d/runs", "results/studies/rate_2d/runs"], [],
-                 ["results/studies/rate_2d/rate"], 5, clean=False),
+                 1.3 * 3600, clean=False),
+            Step("rate_at_1600", [[sys.executable, "-m", "analysis.rate", "--runs", *RATE_SERIES, "--particles", "1600",
+                                   "--out", "results/studies/rate_2d/rate"],
+                                  [sys.executable, "-m", "analysis.rate", "--runs", *RATE_SERIES, "--particles", "1600",
+                                   "--rates", "2e-4", "5e-4", "--out", "results/studies/rate_2d/rate_2e-4_5e-4"]],
+                 list(RATE_SERIES), [], ["results/studies/rate_2d/rate", "results/studies/rate_2d/rate_2e-4_5e-4"], 5,
+                 clean=False),
             # which scene gives the critical-state values: the pairs run by run (analysis/scenes.py)
             Step("walls_against_cell", [[sys.executable, "-m", "analysis.scenes", "results/studies/size_2d/runs",
                                          "results/studies/walls_vs_periodic/runs", "--labels", "walls", "cell",

@@ -221,3 +221,15 @@ def test_rate_on_collected_runs_refuses_a_run_that_did_not_record_its_rate(tmp_p
     (run / "params.json").write_text(json.dumps(params))
     assert rate.main(["--runs", series, copies, "--out", str(tmp_path / "out")]) == 2
     assert "no inertial number" in capsys.readouterr().err and not (tmp_path / "out").exists()
+
+
+def test_rate_on_collected_runs_scores_only_the_rates_asked(tmp_path):
+    from analysis import rate
+    series, copies = _rate_copies(tmp_path, 4e-4)
+    _, slower = _rate_copies(tmp_path / "slow", 1e-4, seeds=(1,))  # a third rate on one seed only
+    args = ["--runs", series, copies, slower, "--particles", "1600", "--out", str(tmp_path / "out")]
+    assert rate.main(args) == 0
+    assert json.loads((tmp_path / "out" / "rate.json").read_text())["samples"] == 1  # against 1e-4: seed 1 alone
+    assert rate.main(args + ["--rates", "2e-4", "4e-4"]) == 0
+    s = json.loads((tmp_path / "out" / "rate.json").read_text())
+    assert s["reference_inertial"] == 2e-4 and s["samples"] == 3 and set(s["methods"]) == {"I=0.0004"}

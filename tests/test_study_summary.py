@@ -106,7 +106,8 @@ def test_the_porosity_drift_is_the_slope_over_the_late_window_alone(tmp_path):
     rows = [{"strain": x, "porosity_walls": 0.3 if x < 0.2 else 0.1 + 0.05 * x,
              "porosity_central": 0.0 if x < 0.2 else 0.2 - 0.01 * x} for x in strain]
     records.write_csv(tmp_path / "analysis.csv", rows)
-    d = study_summary.porosity_drift(tmp_path)
+    d = study_summary.late_columns(tmp_path)
     assert d["porosity_walls_slope"] == pytest.approx(0.05) and d["porosity_central_slope"] == pytest.approx(-0.01)
     (tmp_path / "analysis.json").write_text(json.dumps({"window_used": [0.38, 0.4]}))  # one snapshot inside
-    assert study_summary.porosity_drift(tmp_path) == {"porosity_walls_slope": "", "porosity_central_slope": ""}
+    d = study_summary.late_columns(tmp_path)
+    assert {k: d[k] for k in study_summary.DRIFT_COLUMNS} == {"porosity_walls_slope": "", "porosity_central_slope": ""}
