@@ -19,7 +19,7 @@ from pathlib import Path
 
 from shapes import records
 
-from . import intervals, size
+from . import intervals, size, study_summary
 
 RESULTS = Path("results")
 SECTIONS = [("2D characterisation of the bundled grains", "characterize_2d"), ("Seed 2's eight shapes", "seed2_shapes"),
@@ -83,6 +83,30 @@ def _num(v, fmt="{:.1f}") -> str:
     return "-" if math.isnan(x) else fmt.format(x)
 
 
+def sff_worst(rows: list[dict]) -> str:
+    """The SFF predictions' largest relative errors over a study's runs, as text.
+
+    Parameters
+    ----------
+    rows : list of dict
+        A ``summary.csv``'s rows, with the ``<sff>_error_<peak|late>`` columns of
+        :func:`analysis.study_summary.sff_errors` (empty where a run has none).
+
+    Returns
+    -------
+    str
+        ``"first order 15.5 % / 16.6 %, exact 2.0 % / 5.8 % [21 runs]"`` (peak / late, per cent), one
+        entry per prediction with a value; ``""`` when no run has one (a summary made before the columns).
+    """
+    parts = []
+    for k in study_summary.SFF:
+        cols = [[abs(float(r[c])) for r in rows if r.get(c) not in (None, "", "nan")] for c in (f"{k}_error_peak", f"{k}_error_late")]
+        if any(cols):
+            parts.append(f"{k.removeprefix('sff_').replace('_', ' ')} " + " / ".join(
+                f"{100 * max(c):.1f} %" if c else "-" for c in cols) + f" [{max(len(c) for c in cols)} runs]")
+    return ", ".join(parts)
+
+
 def headlines(results: Path) -> dict[str, list[str]]:
     """Markdown lines of headline numbers per section (what exists of them).
 
@@ -125,6 +149,8 @@ def headlines(results: Path) -> dict[str, list[str]]:
                           + (_num(r.get('critical_friction_deg')) if r.get('critical_reached') == 'True'
                              else f"{_num(r.get('end_friction_deg') or r.get('critical_friction_deg'))}*") for r in rows)
         out["studies"].append(f"- `{s.parent.name}`: {cells}")
+        if worst := sff_worst(rows):
+            out["studies"].append(f"  - SFF, largest |relative error| (peak / late): {worst}")
     for h in _current((results / "studies").glob("*/headline.md")):  # chunked studies: the cells with intervals
         out["studies"] += ["", f"`{h.parent.name}` ({h.parent.name}/headline.md):", "",
                            *h.read_text().splitlines()[4:]]
@@ -170,7 +196,11 @@ def headlines(results: Path) -> dict[str, list[str]]:
                 for name, m in d["methods"].items()) + f"; adopted: {d['adopted'] or 'none (the slowest rate)'}")
     if out["studies"]:
         out["studies"].insert(0, "Peak / critical-state friction angle (degrees) of each run; * the critical state was "
-                                 "not reached (the end window's value, never called critical).")
+                                 "not reached (the end window's value, never called critical). The SFF's largest relative error "
+                                 "against the contacts' q/p over a study's runs: at the peak / late (the critical window, "
+                                 "else the end window); first order without the branch "
+                                 "lengths' a_l, exact with it (in 2D the coaxial form with the product terms; in 3D both "
+                                 "are tensor forms, analysis/fabric.py).")
         out["studies"].insert(1, "")
     for rec, what in ((results / "numerics" / "recommended.json", "full-mode study (two seeds, each setting its own sample)"),
                       (results / "numerics" / "paired" / "recommended.json", "paired study (four seeds, one sample each: the time-step rule)")):

@@ -125,3 +125,17 @@ def test_a_rate_series_shows_each_rates_bias_against_the_slowest_and_what_was_ad
     assert ("- loading rate (studies/rate_2d/rate/rate.json, fig_rate.png; 3 samples, each loaded at every rate from one "
             "preparation): bias against its run at I = 0.0001, mean +- 95 % [samples]: I=0.0002 peak +0.31 +- 0.42 [3], "
             "critical -0.20 +- 0.90 [2]; I=0.0005 peak +0.90 +- 1.50 [3], critical - [0]; adopted: none (the slowest rate)") in text
+
+
+def test_a_study_shows_its_largest_sff_errors_over_its_runs(tmp_path):
+    study = tmp_path / "studies" / "size_3d"
+    study.mkdir(parents=True)
+    cols = ("run,peak_friction_deg,critical_friction_deg,critical_reached,sff_first_order_error_peak,"
+            "sff_first_order_error_late,sff_exact_error_peak,sff_exact_error_late\n")
+    (study / "summary.csv").write_text(cols + "a,26.1,18.4,True,0.0061,-0.0072,0.002,\n"
+                                              "b,25.5,18.0,True,-0.0105,0.001,-0.0047,0.0041\n")
+    text = report.report(tmp_path)  # the largest |error| of each column, in per cent; a missing cell is skipped
+    assert "- `size_3d`: a 26.1/18.4, b 25.5/18.0" in text
+    assert "  - SFF, largest |relative error| (peak / late): first order 1.1 % / 0.7 % [2 runs], exact 0.5 % / 0.4 % [2 runs]" in text
+    (study / "summary.csv").write_text("run,peak_friction_deg,critical_friction_deg,critical_reached\na,26.1,18.4,True\n")
+    assert "SFF, largest" not in report.report(tmp_path)  # a summary made before the columns: no line
