@@ -492,7 +492,9 @@ def main(argv=None) -> int:
     todo = matching(todo, a.only)
     left = left_fractions(table.stem, todo)
     rest = sum(estimate_seconds(ln, cost, left[ln["description"]]) for ln in todo) / a.cores / 3600
-    print(f"[chunk] {table.name}: {len(done)} of {len(done) + len(todo)} lines done; the rest about {rest:.1f} h on "
+    spent = sum(wall_seconds(out / "runs" / ln["description"]) for ln in done) / 3600
+    print(f"[chunk] {table.name}: {len(done)} of {len(done) + len(todo)} lines done ({spent:.1f} core-hours measured); "
+          f"the rest about {rest:.1f} h on "
           f"{a.cores} cores (coefficient x{cost['']['loading'] / DEFAULT_COST['loading']:.2f} of the default over all "
           f"done lines, each template's own where some of its lines are done)", flush=True)
     if a.status or not todo:

@@ -171,7 +171,7 @@ def test_dry_run_plans_a_table_without_running(tmp_path, capsys):
     assert chunks.main([str(t), str(scene), "--out", str(tmp_path / "out"), "--hours", "0.01", "--cores", "1",
                         "--dry-run"]) == 0
     text = capsys.readouterr().out
-    assert "0 of 2 lines done" in text and "next: 1 lines (small)" in text
+    assert "0 of 2 lines done (0.0 core-hours measured)" in text and "next: 1 lines (small)" in text
     assert not (tmp_path / "out").exists()
     assert chunks.main([str(t), str(scene), "--out", str(tmp_path / "out"), "--hours", "9", "--cores", "1",
                         "--dry-run", "--only", "^lar"]) == 0
@@ -227,7 +227,7 @@ def test_until_done_runs_chunk_after_chunk_and_a_later_call_has_nothing_left(tmp
     assert chunks.main(args + ["--until-done"]) == 0
     assert asked == [[2], [3], [4]]
     assert all(chunks.collected(out, ln) for ln in chunks.launcher.table_lines(t))
-    assert chunks.main(args) == 0 and "3 of 3 lines done" in capsys.readouterr().out
+    assert chunks.main(args) == 0 and "3 of 3 lines done (0.1 core-hours measured)" in capsys.readouterr().out  # 3 x 100 s
     t.write_text(t.read_text() + "d 800 0.4 1.6e6\n")  # a new line, and a batch that finishes nothing
     fail = True
     assert chunks.main(args + ["--until-done"]) == 1 and asked[-1] == [5]
