@@ -202,6 +202,10 @@ def headlines(results: Path) -> dict[str, list[str]]:
                                  "lengths' a_l, exact with it (in 2D the coaxial form with the product terms; in 3D both "
                                  "are tensor forms, analysis/fabric.py).")
         out["studies"].insert(1, "")
+    g = results / "studies" / "grid.md"  # the headline grid first: each paper-scale cell's best evidence (studies.grid)
+    if g.is_file():
+        body = g.read_text().splitlines()[2:]  # its title left out
+        out["studies"][:0] = ["Headline grid (studies/grid.md):", "", *[f"*{x[3:]}*" if x.startswith("## ") else x for x in body], ""]
     for rec, what in ((results / "numerics" / "recommended.json", "full-mode study (two seeds, each setting its own sample)"),
                       (results / "numerics" / "paired" / "recommended.json", "paired study (four seeds, one sample each: the time-step rule)")):
         if rec.is_file():

@@ -37,6 +37,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # run as a file
 from shapes.records import code as project_code, paths  # noqa: E402
 from yade_cases import launcher  # noqa: E402  (the table reader; never imports YADE)
 from studies import cluster  # noqa: E402  (the tables left to a cluster)
+from studies import grid  # noqa: E402  (the paper-scale tables' cells)
 
 REPO = paths.REPO
 OUTLINES = "shapes/data/stoyan_sand/sand_outlines_long.csv"
@@ -174,6 +175,11 @@ def steps(full: bool) -> list[Step]:
             Step("stability", [["scripts/stability-check"]], [LIB2D], [],
                  ["results/numerics/stability.csv"], 1800, clean=False),
         ]
+    # each paper-scale cell's best committed evidence, after every study (studies/grid.py)
+    out.append(Step("grid", [[sys.executable, "-m", "studies.grid", "--out", "results/studies"]],
+                    [f"yade_cases/tables/{t}.table" for t in grid.GRID]
+                    + [f"results/studies/*/runs/*/{f}.json" for f in ("params", "summary")], [],
+                    [f"results/studies/grid{x}" for x in (".md", ".json", "_provenance.json")], 5, clean=False))
     out.append(Step("report", [[sys.executable, "-m", "analysis.report", "--out", "results/REPORT.md"]],
                     ["results/characterize_2d", "results/seed2_shapes", "results/clumps", "results/synthesis",
                      "results/studies", "results/numerics"], [], ["results/REPORT.md"], 5, clean=False))

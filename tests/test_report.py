@@ -139,3 +139,13 @@ def test_a_study_shows_its_largest_sff_errors_over_its_runs(tmp_path):
     assert "  - SFF, largest |relative error| (peak / late): first order 1.1 % / 0.7 % [2 runs], exact 0.5 % / 0.4 % [2 runs]" in text
     (study / "summary.csv").write_text("run,peak_friction_deg,critical_friction_deg,critical_reached\na,26.1,18.4,True\n")
     assert "SFF, largest" not in report.report(tmp_path)  # a summary made before the columns: no line
+
+
+def test_the_headline_grid_comes_first_among_the_studies(tmp_path):
+    study = tmp_path / "studies"
+    (study / "size_2d").mkdir(parents=True)
+    (study / "size_2d" / "summary.csv").write_text("run,peak_friction_deg,critical_friction_deg,critical_reached\na,26.1,18.4,True\n")
+    (study / "grid.md").write_text("# Headline grid\n\nintro\n\n## seed 2: shapes\n\n| shape |\n|---|\n| rhombus |\n")
+    text = report.report(tmp_path)
+    assert "Headline grid (studies/grid.md):\n\nintro\n\n*seed 2: shapes*\n\n| shape |\n|---|\n| rhombus |\n" in text
+    assert text.index("Headline grid") < text.index("- `size_2d`: a 26.1/18.4")

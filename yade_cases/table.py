@@ -162,7 +162,7 @@ def read_line(path: str | Path, line: int) -> dict:
     if line not in runs:
         raise TableError(f"table {path}: line {line} is not a run (it is "
                          f"{'the header' if line == lines[0][0] else 'blank, a comment or past the end'}); "
-                         f"the runs are on lines {_ranges(list(runs)) or '(none)'}")
+                         f"the runs are on lines {line_ranges(list(runs)) or '(none)'}")
     order = list(runs)
     return _values(path, head, runs, order, order.index(line))
 
@@ -205,7 +205,7 @@ def read_all(path: str | Path) -> list[dict]:
     return rows
 
 
-def _ranges(numbers: list[int]) -> str:
+def line_ranges(numbers: list[int]) -> str:
     """``[3, 4, 5, 7]`` -> ``"3-5,7"`` (SLURM's ``--array`` syntax)."""
     out, start = [], None
     for i, n in enumerate(numbers):
@@ -222,12 +222,12 @@ def sbatch_command(path: str | Path, script: str | Path, lines=None) -> list[str
     one array task each (after checking every line)."""
     every = [r["line"] for r in read_all(path)]
     if lines is not None and (unknown := sorted(set(lines) - set(every))):
-        raise TableError(f"table {path}: lines {unknown} are not runs of it (its runs are lines {_ranges(every)}); "
+        raise TableError(f"table {path}: lines {unknown} are not runs of it (its runs are lines {line_ranges(every)}); "
                          "give the physical line numbers of its runs")
     lines = every if lines is None else sorted(set(lines))
     if not lines:
         raise TableError(f"table {path}: no runs below the header; add a line per run")
-    return ["sbatch", f"--array={_ranges(lines)}", "scripts/slurm-array", str(path), str(script)]
+    return ["sbatch", f"--array={line_ranges(lines)}", "scripts/slurm-array", str(path), str(script)]
 
 
 def main(argv=None) -> int:

@@ -1,0 +1,81 @@
+"""The headline grid (studies/grid.py): each cell of a paper-scale table with the best evidence, on
+constructed tables and run folders whose answers are known."""
+import json
+
+import pytest
+
+from shapes import records
+from studies import grid
+
+DISCS = "'results/clumps/library_2d/seed2_circular.npz'"
+
+
+def run(folder, shape="seed2_circular", stress=1.6e6, scene="biaxial", n=800, inertial=2e-4, seed=1,
+        peak=25.0, critical=None, end=17.0):
+    folder.mkdir(parents=True)
+    records.write_json(folder / "params.json", {"scene": scene, "kind": "biaxial", "confining_stress_pa": stress,
+                                                "shape": shape, "seed": seed, "inertial": inertial, "dim": 2})
+    records.write_csv(folder / "history.csv", [{"x": 0.0, "stress_ratio": 0.0}])
+    records.write_json(folder / "summary.json", {
+        "status": "done", "n_particles": n, "peak_friction_deg": peak, "end_friction_deg": end,
+        "critical_reached": critical is not None, "critical_friction_deg": critical if critical is not None else end})
+
+
+@pytest.fixture
+def world(tmp_path):
+    tables = tmp_path / "tables"
+    tables.mkdir()
+    (tables / "paper.table").write_text(
+        "# a comment line\ndescription templates sigma3 n seed inertial\n"
+        f"c100_s1 {DISCS} 1e5 2000 1 2e-4\nc100_s2 {DISCS} 1e5 2000 2 2e-4\n"
+        f"c1600_s1 {DISCS} 1.6e6 2000 1 2e-4\nc1600_s2 {DISCS} 1.6e6 2000 2 2e-4\n")
+    studies = tmp_path / "studies"
+    # size series: 3 seeds at 800 (all met the criterion), 3 at 1600 (one met it), 2 at 3200
+    for n, crits in ((800, (16.0, 17.0, 18.0)), (1600, (17.5, None, None)), (3200, (None, None))):
+        for s, c in enumerate(crits, 1):
+            run(studies / "size" / "runs" / f"n{n}_s{s}", n=n, seed=s, peak=25.0 + n / 1600, critical=c)
+    for s in (1, 2, 3):  # another rate (not this cell's), another stress (no cell of the table), a periodic cell
+        run(studies / "rate" / "runs" / f"s{s}", n=6400, seed=s, inertial=1e-4, peak=40.0)
+        run(studies / "other" / "runs" / f"s{s}", n=6400, seed=s, stress=8e5, peak=40.0)
+        run(studies / "cell" / "runs" / f"s{s}", n=800, seed=s, scene="periodic_biaxial", peak=28.0 + s, critical=15.0)
+    return tables, studies
+
+
+def test_each_cell_keeps_its_largest_size_with_three_seeds_and_a_critical_interval_from_elsewhere(world):
+    tables, studies = world
+    rows, inputs = grid.grid({"paper": ("paper", ("biaxial", "periodic_biaxial"))}, tables, studies)
+    by = {(r["stress_kpa"], r["scene"]): r for r in rows}
+    assert set(by) == {(100.0, None), (1600.0, "biaxial"), (1600.0, "periodic_biaxial")}
+    assert by[100.0, None]["lines"] == "3-4" and by[100.0, None]["study"] is None  # physical lines, comment counted
+    walls = by[1600.0, "biaxial"]
+    # 3200 has two seeds only, 6400 is at another rate or stress: 1600 is kept, its peak over 3 seeds
+    assert (walls["study"], walls["particles"], walls["runs"], walls["lines"]) == ("size", "1600", 3, "5-6")
+    assert walls["peak_mean"] == pytest.approx(26.0) and walls["critical_runs"] == 1
+    assert walls["critical_elsewhere"]["particles"] == "800"
+    assert walls["critical_elsewhere"]["critical_mean"] == pytest.approx(17.0)
+    assert walls["critical_elsewhere"]["critical_half_width"] == pytest.approx(4.303 * 1.0 / 3 ** 0.5, rel=1e-3)
+    cell = by[1600.0, "periodic_biaxial"]
+    assert (cell["study"], cell["peak_mean"], cell["critical_runs"], cell["critical_elsewhere"]) == ("cell", 30.0, 3, None)
+    assert len([p for p in inputs if p.name == "summary.json"]) == 8 + 9
+    text = grid.markdown(rows, {"paper": ("paper", ())})
+    assert "`yade_cases/tables/paper.table`: 1 of 2 cells with evidence." in text
+    assert "| seed2_circular | 100 | - | not run here | | 0.0002 | 0 | | | | | 3-4 |" in text
+    assert "| 17.5 [1 of 3]; at 800 (size): 17.0 +- 2.5 [3 of 3] |" in text  # one met it at 1600: no interval
+
+
+def test_a_cell_with_two_seeds_only_keeps_them_with_their_interval(world):
+    tables, studies = world
+    for s in (1, 2):  # the paper table's own runs, made on a cluster and collected
+        run(studies / "paper" / "runs" / f"s{s}", n=2000, seed=s, stress=1e5, peak=30.0 + s)
+    rows, _ = grid.grid({"paper": ("paper", ("biaxial",))}, tables, studies)
+    low = next(r for r in rows if r["stress_kpa"] == 100.0)
+    # two seeds only, but the only evidence there is: kept, with its interval over two
+    assert (low["study"], low["runs"], low["peak_mean"]) == ("paper", 2, 31.5)
+    assert low["peak_half_width"] == pytest.approx(12.706 * 0.5, rel=1e-3)
+
+
+def test_the_committed_grid_is_what_the_committed_runs_give():
+    """results/studies/grid.json against the collected studies (regenerate with python -m studies.grid)."""
+    committed = json.loads((records.REPO / "results" / "studies" / "grid.json").read_text())
+    rows, _ = grid.grid()
+    assert json.loads(json.dumps(rows, default=str)) == committed["rows"]
