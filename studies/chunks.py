@@ -489,12 +489,13 @@ def main(argv=None) -> int:
         done, todo, cost = status(table, out)
     except ValueError as err:  # a faulty table line, named by the reader
         ap.error(str(err))
-    todo = matching(todo, a.only)
+    todo, n_left = matching(todo, a.only), len(todo)
     left = left_fractions(table.stem, todo)
     rest = sum(estimate_seconds(ln, cost, left[ln["description"]]) for ln in todo) / a.cores / 3600
     spent = sum(wall_seconds(out / "runs" / ln["description"]) for ln in done) / 3600
-    print(f"[chunk] {table.name}: {len(done)} of {len(done) + len(todo)} lines done ({spent:.1f} core-hours measured); "
-          f"the rest about {rest:.1f} h on "
+    print(f"[chunk] {table.name}: {len(done)} of {len(done) + n_left} lines done ({spent:.1f} core-hours measured); "
+          + (f"--only matches {len(todo)} of the {n_left} left, " if a.only else "")
+          + f"the rest about {rest:.1f} h on "
           f"{a.cores} cores (coefficient x{cost['']['loading'] / DEFAULT_COST['loading']:.2f} of the default over all "
           f"done lines, each template's own where some of its lines are done)", flush=True)
     if a.status or not todo:

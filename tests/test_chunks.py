@@ -175,7 +175,9 @@ def test_dry_run_plans_a_table_without_running(tmp_path, capsys):
     assert not (tmp_path / "out").exists()
     assert chunks.main([str(t), str(scene), "--out", str(tmp_path / "out"), "--hours", "9", "--cores", "1",
                         "--dry-run", "--only", "^lar"]) == 0
-    assert "next: 1 lines (large)" in capsys.readouterr().out  # the other line is left out, whatever the budget
+    text = capsys.readouterr().out
+    assert "0 of 2 lines done (0.0 core-hours measured); --only matches 1 of the 2 left" in text
+    assert "next: 1 lines (large)" in text  # the other line is left out, whatever the budget
     assert chunks.main([str(t), str(scene), "--out", str(tmp_path / "out"), "--hours", "0.01", "--cores", "1",
                         "--dry-run", "--only", "^lar", "--finish"]) == chunks.NOTHING_FITS
     assert "no line left is expected to end within 0.01 h (--finish): nothing started" in capsys.readouterr().out
