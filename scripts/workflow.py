@@ -147,11 +147,12 @@ def steps(full: bool) -> list[Step]:
                  ["yade_cases/tables/strain_length.table", LIB2D], [], ["results/studies/strain_length"],
                  7.3 * 3600, clean=False),
             # the loading rate where the critical state holds: size_2d's n = 1600 discs again at I = 5e-4 and 1e-4, the
-            # same prepared samples (measured on one core: 9-10 min a 5e-4 line, 38-40 min a 1e-4 line; /2 cores),
-            # judged with the size series' 2e-4: against the slowest rate, and 5e-4 against 2e-4 alone
+            # same prepared samples, and a fourth sample at all three rates (measured on one core: 9-10 min a 5e-4
+            # line, 38-57 min a 1e-4 line, about 50 min a 2e-4 one: about 4.6 core-hours; /2 cores), judged with
+            # the size series' 2e-4: against the slowest rate, and 5e-4 against 2e-4 alone
             Step("rate_2d", [["scripts/study-chunk", "yade_cases/tables/rate_2d.table", "yade_cases/biaxial.py",
                               "--until-done"]], ["yade_cases/tables/rate_2d.table", LIB2D], [], ["results/studies/rate_2d"],
-                 1.3 * 3600, clean=False),
+                 2.3 * 3600, clean=False),
             Step("rate_at_1600", [[sys.executable, "-m", "analysis.rate", "--runs", *RATE_SERIES, "--particles", "1600",
                                    "--out", "results/studies/rate_2d/rate"],
                                   [sys.executable, "-m", "analysis.rate", "--runs", *RATE_SERIES, "--particles", "1600",

@@ -102,6 +102,16 @@ def test_a_step_reruns_when_a_module_its_command_imports_changes(toy, monkeypatc
     assert runs_of(toy, "a") == 2
 
 
+def test_a_data_file_a_command_names_is_not_code_even_where_its_text_names_a_module(tmp_path):
+    for rel, text in (("pkg/__init__.py", ""), ("pkg/main.py", ""), ("pkg/other.py", ""),
+                      ("run.sh", "#!/bin/sh\npython -m pkg.main\n"), ("REPORT.md", "made by `python -m pkg.other`\n")):
+        (tmp_path / rel).parent.mkdir(exist_ok=True)
+        (tmp_path / rel).write_text(text)
+    step = wf.Step("s", [["run.sh", "--out", "REPORT.md"]], [], [], ["REPORT.md"], 1)
+    # the script and the module it runs; the output it names (REPORT.md quotes another module) is not code
+    assert wf.step_code(step, tmp_path) == ["pkg/__init__.py", "pkg/main.py", "run.sh"]
+
+
 def test_the_real_steps_code_is_their_commands_import_closure():
     by_name = {s.name: wf.step_code(s) for s in wf.steps(False)}
     assert {"scripts/make-clumps", "scripts/environment.sh", "shapes/clumps/cli.py", "shapes/geometry3d/solids.py",

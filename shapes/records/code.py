@@ -124,9 +124,10 @@ def _modules_in_shell(text: str, root: Path) -> list[Path]:
 
 
 def command_code(command: list[str], root: Path = REPO) -> list[str]:
-    """The code a command of the project runs: its words that are project files (a ``scripts/``
-    entry, a scene's ``.py``), the shell scripts they source, the modules run with ``-m``, and
-    the import closure of all of these.
+    """The code a command of the project runs: its words that are project scripts (a ``scripts/``
+    entry, which starts with ``#!``, or a scene's ``.py``), the shell scripts they source, the modules
+    run with ``-m``, and the import closure of all of these. A word naming a data file (a table, an
+    output such as ``results/REPORT.md``) is not code, even where its text names a module.
 
     Parameters
     ----------
@@ -153,6 +154,8 @@ def command_code(command: list[str], root: Path = REPO) -> list[str]:
             python.append(p)
             continue
         text = p.read_text(errors="replace")
+        if not text.startswith("#!"):  # a data file the command reads or writes (a table, REPORT.md), not code
+            continue
         plain.add(p.resolve().relative_to(root).as_posix())
         for src in re.findall(r"(?:source|\.)\s+\"?\$\(dirname [^)]*\)\"?/([\w.-]+)", text):
             if (p.parent / src).is_file():
