@@ -95,7 +95,7 @@ def sff_worst(rows: list[dict]) -> str:
     Returns
     -------
     str
-        ``"first order 15.5 % / 16.6 %, exact 2.0 % / 5.8 % [21 runs]"`` (peak / late, per cent), one
+        ``"first order 15.5 % / 16.6 % [21 runs], exact 2.0 % / 5.8 % [21 runs]"`` (peak / late, per cent), one
         entry per prediction with a value; ``""`` when no run has one (a summary made before the columns).
     """
     parts = []
