@@ -141,7 +141,7 @@ def grid(grid_tables: dict = GRID, tables_dir: Path = TABLES, studies: Path = ST
         for cell in cells_of(Path(tables_dir) / f"{stem}.table"):
             head = {"table": stem, "shape": cell["shape"], "stress_kpa": cell["stress_pa"] / 1e3, "dim": cell["dim"],
                     "inertial": cell["inertial"], "lines": tables.line_ranges(cell["lines"])}
-            kept = 0
+            before = len(rows)
             for scene in scenes:
                 candidates = [(study, row) for study, rs in loaded.items()
                               for row in headline.cells([r for r in rs if matches(r, cell, scene)])]
@@ -151,10 +151,15 @@ def grid(grid_tables: dict = GRID, tables_dir: Path = TABLES, studies: Path = ST
                                  **{k: v for k, v in row.items() if k not in ("shape", "confining_stress_pa", "inertial")},
                                  "run_inertial": row["inertial"], "size": size_verdict(found[study].parent, cell),
                                  "critical_elsewhere": critical_elsewhere(candidates, b)})
-                    kept += 1
-            if not kept:
+            if len(rows) == before:
                 rows.append({**head, "scene": None, "study": None})
     return rows, inputs
+
+
+def evidence_count(rows: list[dict]) -> tuple[int, int]:
+    """(cells with evidence in some scene, cells) among ``rows`` of :func:`grid`."""
+    cells = {(r["table"], r["shape"], r["stress_kpa"]) for r in rows}
+    return len({(r["table"], r["shape"], r["stress_kpa"]) for r in rows if r["study"]}), len(cells)
 
 
 def markdown(rows: list[dict], grid_tables: dict = GRID) -> str:
@@ -172,9 +177,8 @@ def markdown(rows: list[dict], grid_tables: dict = GRID) -> str:
            "folders not committed) are not evidence here: their `summary.csv` files have their values.", ""]
     for stem, (what, _) in grid_tables.items():
         mine = [r for r in rows if r["table"] == stem]
-        done = [r for r in mine if r["study"]]
-        out += [f"## {what}", "", f"`yade_cases/tables/{stem}.table`: {len({(r['shape'], r['stress_kpa']) for r in done})} "
-                f"of {len({(r['shape'], r['stress_kpa']) for r in mine})} cells with evidence.", "",
+        out += [f"## {what}", "", f"`yade_cases/tables/{stem}.table`: {'{} of {}'.format(*evidence_count(mine))} "
+                "cells with evidence.", "",
                 "| shape | stress (kPa) | scene | evidence | particles | I | seeds | peak (deg) | "
                 "critical (deg) [met] | end window (deg) | size | table lines |",
                 "|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -203,9 +207,7 @@ def main(argv=None) -> int:
     records.write_json(out / "grid.json", {"min_seeds": MIN_SEEDS, "rows": rows})
     records.write_text(out / "grid.md", markdown(rows))
     records.write_json(out / "grid_provenance.json", records.provenance(inputs, {"tables": list(GRID), "min_seeds": MIN_SEEDS}))
-    cells = {(r["table"], r["shape"], r["stress_kpa"]) for r in rows}
-    print(f"[grid] {len({c for c in cells if any(r['study'] for r in rows if (r['table'], r['shape'], r['stress_kpa']) == c)})} "
-          f"of {len(cells)} cells with evidence: {out / 'grid.md'}")
+    print("[grid] {} of {} cells with evidence: ".format(*evidence_count(rows)) + str(out / "grid.md"))
     return 0
 
 
