@@ -13,7 +13,7 @@ from .figures import label, main, plt
 from .runs import kind
 
 #: The scenes whose studies get this figure (scripts/figures, the workflow, the README).
-SCENES = ("biaxial", "direct_shear")
+SCENES = ("biaxial", "periodic_biaxial", "direct_shear")
 
 
 def peak_snapshot(strains: np.ndarray, peak_at: float) -> int:

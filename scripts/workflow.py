@@ -114,7 +114,8 @@ def steps(full: bool) -> list[Step]:
              [f"results/studies/seeds_plan{x}" for x in (".md", ".json", "_provenance.json")], 5, clean=False),
         # the tables left to a cluster, priced with the collected lines, beside their SLURM commands (studies/cluster.py)
         Step("cluster_jobs", [[sys.executable, "-m", "studies.cluster", "--out", "results/studies"]],
-             [f"yade_cases/tables/{t}.table" for t in cluster.stems()] + ["results/studies/*/runs/*/line.json"], [],
+             [f"yade_cases/tables/{t}.table" for t in cluster.stems()]
+             + [f"results/studies/*/runs/*/{f}" for f in ("line.json", "history.csv")], [],  # cluster.inputs()
              [f"results/studies/cluster_jobs{x}" for x in (".md", ".json", "_provenance.json")], 5, clean=False),
     ]
     if full:

@@ -3,7 +3,8 @@
 For each table of :data:`CLUSTER`: the lines not yet collected (:func:`studies.chunks.status`),
 every one for the paper-scale tables, and for the convergence series run here in chunks only
 those estimated longer than one chunk (:data:`studies.chunks.CHUNK_HOURS` on one core; they
-finish here only over several chunks, where their run folders outlive the session). Their cost in core-hours by
+finish here only over several chunks, where their run folders outlive the session). Their cost in core-hours,
+each line whole (a cluster starts it afresh: this machine's checkpoints are not on its file system), by
 :func:`studies.chunks.estimate_seconds` with the coefficients of the table's own collected
 lines, or, while it has none, of its calibration table's (the walled 2D size series for seed 2's
 table: the same scene at the same rate, stress and length; the direct-shear tables carry their
@@ -91,8 +92,9 @@ def price(stem: str, cluster: dict = CLUSTER, tables_dir: Path = TABLES, results
         source = ("the default coefficients (studies/chunks.py; a direct shear's SHEAR_COST from seed1_reduced's "
                   "six runs)")
     n_left = len(todo)
-    left = chunks.left_fractions(stem, todo)
-    hours = [chunks.estimate_seconds(ln, cost, left[ln["description"]]) / 3600 for ln in todo]
+    # whole lines: a cluster starts them afresh (this machine's checkpoints are not on its file system),
+    # and the committed price does not depend on which run folders this machine still has
+    hours = [chunks.estimate_seconds(ln, cost) / 3600 for ln in todo]
     if which == "long":  # only what one chunk cannot finish
         keep = [h > chunks.CHUNK_HOURS for h in hours]
         todo, hours = [ln for ln, k in zip(todo, keep) if k], [h for h, k in zip(hours, keep) if k]
@@ -106,13 +108,11 @@ def price(stem: str, cluster: dict = CLUSTER, tables_dir: Path = TABLES, results
 
 
 def inputs(cluster: dict = CLUSTER, tables_dir: Path = TABLES, results_dir: Path | None = None) -> list[Path]:
-    """What the prices are made of, per table: the table, its collected lines and their wall times
-    (the coefficients), and the checkpoints of this machine's unfinished runs (the loading they
-    have left)."""
+    """What the prices are made of, per table: the table, and its collected lines and their wall
+    times (the coefficients): committed files only, never this machine's run folders."""
     return [p for stem in stems(cluster) for p in [Path(tables_dir) / f"{stem}.table",
                                                    *sorted((_results(stem, results_dir) / "runs").glob("*/line.json")),
-                                                   *sorted((_results(stem, results_dir) / "runs").glob("*/history.csv")),
-                                                   *sorted((records.runs_root() / stem).glob("*/checkpoint.json"))]]
+                                                   *sorted((_results(stem, results_dir) / "runs").glob("*/history.csv"))]]
 
 
 def command(path: Path, scene: str, lines: list[int]) -> str:

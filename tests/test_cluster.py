@@ -1,7 +1,6 @@
 """The cluster tables priced (studies/cluster.py): lines left, core-hours by study-chunk's estimate
 with the calibration table's coefficients, and the SLURM command of exactly those lines."""
 import json
-import math
 
 import pytest
 
@@ -72,20 +71,20 @@ def test_a_series_run_here_sends_only_its_lines_longer_than_a_chunk(tmp_path, mo
     assert every["lines_for_cluster"] == 4 and every["command"].split()[1] == "--array=3-6"
 
 
-def test_a_resumed_line_is_priced_at_what_it_has_left_and_its_checkpoint_is_an_input(tmp_path, monkeypatch):
+def test_a_line_resumed_here_is_priced_whole_for_the_cluster_and_no_run_folder_is_an_input(tmp_path, monkeypatch):
+    # a cluster starts the line afresh (this machine's checkpoint is not on its file system), so the
+    # committed price is the same whichever run folders this machine still has
     monkeypatch.setenv("RUNS_ROOT", str(tmp_path / "runs"))
     tables, entry = toy(tmp_path)
+    before = cluster.price("toy", entry, tables, tmp_path / "results")
     run = tmp_path / "runs" / "toy" / "big2"
     run.mkdir(parents=True)
     (run / "history.csv").write_text("x,wall_seconds\n0.1,5\n0.2,9\n")
     (run / "checkpoint.json").write_text(json.dumps({"state_file": "snap_001.yade", "n_rows": 2}))
     line = next(ln for ln in chunks.launcher.table_lines(tables / "toy.table") if ln["description"] == "big2")
-    whole = chunks.estimate_seconds(line, chunks.DEFAULT_COST) / 3600
-    left = math.log(0.8 / 0.6) / math.log(1 / 0.6)  # x = 0.2 of 0.4 in true strain, no preparation left
-    resumed = chunks.DEFAULT_COST["loading"] * chunks.work(line)[0] * left / 3600
-    assert chunks.CHUNK_HOURS < resumed < whole
+    assert chunks.left_fractions("toy", [line])["big2"] < 1  # here, the chunk would resume it
     row = cluster.price("toy", entry, tables, tmp_path / "results")
-    big1 = chunks.estimate_seconds(next(ln for ln in chunks.launcher.table_lines(tables / "toy.table")
-                                        if ln["description"] == "big1"), chunks.DEFAULT_COST) / 3600
-    assert row["core_hours"] == pytest.approx(big1 + resumed, abs=0.05)
-    assert run / "checkpoint.json" in cluster.inputs(entry, tables, tmp_path / "results")
+    whole = [chunks.estimate_seconds(ln, chunks.DEFAULT_COST) / 3600 for ln in chunks.launcher.table_lines(
+        tables / "toy.table") if ln["description"] in ("big1", "big2")]
+    assert row == before and row["core_hours"] == pytest.approx(sum(whole), abs=0.05)
+    assert not any(p.is_relative_to(tmp_path / "runs") for p in cluster.inputs(entry, tables, tmp_path / "results"))
