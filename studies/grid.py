@@ -111,6 +111,23 @@ def size_verdict(study_dir: Path, cell: dict) -> str:
     return ""
 
 
+def scene_verdicts(studies: Path = STUDIES) -> dict[tuple[str, float], dict]:
+    """Which scene gives each (shape, confining stress in Pa)'s critical-state values, from every
+    study's ``scenes.json`` (:func:`analysis.scenes.verdict`): the decided verdict at the largest
+    sample size (``neither`` and ``undecided`` decide nothing), as ``verdict`` (a scene's label),
+    ``particles``, ``pairs`` and ``study``."""
+    out: dict[tuple[str, float], dict] = {}
+    for f in sorted(Path(studies).glob("*/scenes.json")):
+        for c in json.loads(f.read_text())["cells"]:
+            if c["verdict"] in ("neither", "undecided"):
+                continue
+            key = (c["shape"], float(c["confining_stress_pa"]))
+            if key not in out or int(c["particles"]) > out[key]["particles"]:
+                out[key] = {"verdict": c["verdict"], "particles": int(c["particles"]), "pairs": c["pairs"],
+                            "study": f.parent.name}
+    return out
+
+
 def grid(grid_tables: dict = GRID, tables_dir: Path = TABLES, studies: Path = STUDIES) -> tuple[list[dict], list[Path]]:
     """The rows of the headline grid, and the run files they were made from.
 
@@ -128,19 +145,22 @@ def grid(grid_tables: dict = GRID, tables_dir: Path = TABLES, studies: Path = ST
         ``shape``, ``stress_kpa``, ``dim``, ``inertial``, ``lines`` (the table's, SLURM's ``--array``
         syntax), ``scene``, ``study``, and the :func:`analysis.headline.cells` row's ``particles``,
         ``runs``, ``peak_*``, ``critical_*``, ``end_*``, with ``run_inertial`` (the runs' inertial number as
-        that row writes it, ``""`` where they did not record it) and ``size`` (the verdict).
+        that row writes it, ``""`` where they did not record it) and ``size`` (the verdict); every row
+        has ``critical_from`` (:func:`scene_verdicts` of its shape and stress, None when undecided).
     inputs : list of pathlib.Path
-        The tables and the ``params.json`` and ``summary.json`` of every run loaded.
+        The tables, every ``scenes.json``, and the ``params.json`` and ``summary.json`` of every run loaded.
     """
     found = {p.parent.name: p for p in sorted(Path(studies).glob("*/runs")) if p.is_dir()}
     loaded = {study: runs.load_each(folder)[0] for study, folder in found.items()}
-    inputs = [Path(tables_dir) / f"{stem}.table" for stem in grid_tables]
+    inputs = [Path(tables_dir) / f"{stem}.table" for stem in grid_tables] + sorted(Path(studies).glob("*/scenes.json"))
+    verdicts = scene_verdicts(studies)
     inputs += [found[s] / r["name"] / f for s, rs in loaded.items() for r in rs for f in ("params.json", "summary.json")]
     rows = []
     for stem, (_, scenes) in grid_tables.items():
         for cell in cells_of(Path(tables_dir) / f"{stem}.table"):
             head = {"table": stem, "shape": cell["shape"], "stress_kpa": cell["stress_pa"] / 1e3, "dim": cell["dim"],
-                    "inertial": cell["inertial"], "lines": tables.line_ranges(cell["lines"])}
+                    "inertial": cell["inertial"], "lines": tables.line_ranges(cell["lines"]),
+                    "critical_from": verdicts.get((cell["shape"], cell["stress_pa"]))}
             before = len(rows)
             for scene in scenes:
                 candidates = [(study, row) for study, rs in loaded.items()
@@ -173,19 +193,24 @@ def markdown(rows: list[dict], grid_tables: dict = GRID) -> str:
            "angle beside it, never called critical; where fewer than two seeds met the criterion, the largest other "
            "size where at least two did follows. Size: the verdict of that study's size series (`size.md`). "
            "A cell without a run here lists its table lines, which `sbatch --array=LINES scripts/slurm-array "
-           "TABLE SCENE` runs on a cluster (`cluster_jobs.md`). The quick and reduced studies (one seed a cell, their run "
+           "TABLE SCENE` runs on a cluster (`cluster_jobs.md`). Critical from: the scene whose critical-state values "
+           "the cell takes, where a walls-against-cell comparison decided it (`scenes.md`, at its largest decided size "
+           "and its number of pairs). The quick and reduced studies (one seed a cell, their run "
            "folders not committed) are not evidence here: their `summary.csv` files have their values.", ""]
     for stem, (what, _) in grid_tables.items():
         mine = [r for r in rows if r["table"] == stem]
         out += [f"## {what}", "", f"`yade_cases/tables/{stem}.table`: {'{} of {}'.format(*evidence_count(mine))} "
                 "cells with evidence.", "",
                 "| shape | stress (kPa) | scene | evidence | particles | I | seeds | peak (deg) | "
-                "critical (deg) [met] | end window (deg) | size | table lines |",
-                "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+                "critical (deg) [met] | end window (deg) | size | critical from | table lines |",
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in mine:
             i = r.get("run_inertial") or ("" if r["inertial"] is None else f"{r['inertial']:g}")
+            v = r["critical_from"]
+            src = f"{v['verdict']} ([{v['study']}]({v['study']}/scenes.md), {v['particles']}, {v['pairs']} pairs)" if v else "-"
             if not r["study"]:
-                out.append(f"| {r['shape']} | {r['stress_kpa']:g} | - | not run here | | {i} | 0 | | | | | {r['lines']} |")
+                out.append(f"| {r['shape']} | {r['stress_kpa']:g} | - | not run here | | {i} | 0 | | | | | {src} | "
+                           f"{r['lines']} |")
                 continue
             out.append(f"| {r['shape']} | {r['stress_kpa']:g} | {r['scene']} | [{r['study']}]({r['study']}/headline.md) | "
                        f"{r['particles']} | {i} | {r['runs']} | "
@@ -193,7 +218,7 @@ def markdown(rows: list[dict], grid_tables: dict = GRID) -> str:
                        f"{fmt(r['critical_mean'], r['critical_half_width'])} [{r['critical_runs']} of {r['runs']}]"
                        + (f"; at {e['particles']} ({e['study']}): {fmt(e['critical_mean'], e['critical_half_width'])} "
                           f"[{e['critical_runs']} of {e['runs']}]" if (e := r.get("critical_elsewhere")) else "") + " | "
-                       f"{fmt(r['end_mean'], r['end_half_width'])} | {r['size'] or '-'} | {r['lines']} |")
+                       f"{fmt(r['end_mean'], r['end_half_width'])} | {r['size'] or '-'} | {src} | {r['lines']} |")
         out.append("")
     return "\n".join(out)
 

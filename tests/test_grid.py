@@ -59,7 +59,7 @@ def test_each_cell_keeps_its_largest_size_with_three_seeds_and_a_critical_interv
     assert len([p for p in inputs if p.name == "summary.json"]) == 8 + 9
     text = grid.markdown(rows, {"paper": ("paper", ())})
     assert "`yade_cases/tables/paper.table`: 1 of 2 cells with evidence." in text
-    assert "| seed2_circular | 100 | - | not run here | | 0.0002 | 0 | | | | | 3-4 |" in text
+    assert "| seed2_circular | 100 | - | not run here | | 0.0002 | 0 | | | | | - | 3-4 |" in text
     assert "| 17.5 [1 of 3]; at 800 (size): 17.0 +- 2.5 [3 of 3] |" in text  # one met it at 1600: no interval
 
 
@@ -79,3 +79,19 @@ def test_the_committed_grid_is_what_the_committed_runs_give():
     committed = json.loads((records.REPO / "results" / "studies" / "grid.json").read_text())
     rows, _ = grid.grid()
     assert json.loads(json.dumps(rows, default=str)) == committed["rows"]
+
+
+def test_each_cell_says_which_scene_gives_its_critical_values_where_a_comparison_decided(world):
+    tables, studies = world
+    cell = {"shape": "seed2_circular", "confining_stress_pa": 1.6e6, "pairs": 3}
+    records.write_json(studies / "cell" / "scenes.json", {"labels": ["walls", "cell"], "cells": [
+        {**cell, "particles": 800, "verdict": "cell"},
+        {**cell, "particles": 3200, "verdict": "neither"},  # decides nothing, though larger
+        {**cell, "confining_stress_pa": 1e5, "particles": 800, "verdict": "undecided"}]})
+    rows, inputs = grid.grid({"paper": ("paper", ("biaxial", "periodic_biaxial"))}, tables, studies)
+    by = {(r["stress_kpa"], r["scene"]): r for r in rows}
+    assert by[1600.0, "biaxial"]["critical_from"] == by[1600.0, "periodic_biaxial"]["critical_from"] == {
+        "verdict": "cell", "particles": 800, "pairs": 3, "study": "cell"}
+    assert by[100.0, None]["critical_from"] is None and studies / "cell" / "scenes.json" in inputs
+    text = grid.markdown(rows, {"paper": ("paper", ())})
+    assert "| cell ([cell](cell/scenes.md), 800, 3 pairs) | 5-6 |" in text
