@@ -148,8 +148,9 @@ def build(study):
         ax.plot(row["roscoe_deg"], yi, "^", color="C0", label="45 + psi/2 (Roscoe)" if yi == 0 else None)
     ax.set_yticks(y, [row["run"] for row in results], fontsize=6)
     ax.set_xlim(0, 90)
+    ax.set_ylim(-0.5, len(results) - 0.5)
     ax.set_xlabel("inclination from the plane normal to the axial axis (deg)")
-    ax.legend(fontsize=6, loc="lower right")
+    ax.legend(fontsize=6, loc="upper left")  # the bands and bounds lie at 45-90 degrees
     fig.tight_layout()
     return fig, rows
 
