@@ -318,6 +318,20 @@ def collected(out: Path, line: dict) -> bool:
         return False
 
 
+def other_scenes(out: Path, scene: str) -> list[str]:
+    """The collected runs under ``out/runs`` whose ``params.json`` names a scene other than
+    ``scene`` (a scene file's stem, e.g. ``periodic_biaxial``), sorted; runs that name none are left out."""
+    found = []
+    for f in sorted((Path(out) / "runs").glob("*/params.json")):
+        try:
+            named = json.loads(f.read_text()).get("scene")
+        except (OSError, ValueError, AttributeError):
+            continue
+        if named is not None and named != scene:
+            found.append(f"{f.parent.name} ({named})")
+    return found
+
+
 def wall_seconds(run_folder: Path) -> float:
     """A collected or finished run's wall time: its history's last ``wall_seconds`` (s), 0 if none."""
     try:
@@ -485,6 +499,11 @@ def main(argv=None) -> int:
             a.hours, stop_after = max(hours_left, 0.0), max(hours_left, 0.0)
         a.hours, stop_after = min(a.hours, max(hours_left, 0.0)), min(stop_after, max(hours_left, 0.0))
     out = results_folder(table, a.out)
+    if mixed := other_scenes(out, scene.stem):  # a line's key names its cells, not its scene
+        ap.error(f"{records.portable_path(out)} holds runs of another scene ({mixed[0]}"
+                 + (f" and {len(mixed) - 1} more" if len(mixed) > 1 else "") + f"), which would count as this "
+                 f"scene's lines done: give its runs a folder of their own, --out "
+                 f"{records.portable_path(out)}_{scene.stem}")
     try:
         done, todo, cost = status(table, out)
     except ValueError as err:  # a faulty table line, named by the reader

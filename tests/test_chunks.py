@@ -188,6 +188,25 @@ def test_dry_run_plans_a_table_without_running(tmp_path, capsys):
     assert "--only '(': not a regular expression" in capsys.readouterr().err
 
 
+def test_a_results_folder_of_another_scene_is_refused_before_any_work(tmp_path, capsys):
+    t = tmp_path / "s.table"
+    t.write_text("description n strain sigma3\nsmall 400 0.4 1.6e6\n")
+    walls, cell = tmp_path / "biaxial.py", tmp_path / "periodic_biaxial.py"
+    walls.write_text("")
+    cell.write_text("")
+    run = tmp_path / "out" / "runs" / "small"
+    run.mkdir(parents=True)
+    (run / "params.json").write_text(json.dumps({"scene": "biaxial"}))
+    assert chunks.other_scenes(tmp_path / "out", "biaxial") == []
+    assert chunks.other_scenes(tmp_path / "out", "periodic_biaxial") == ["small (biaxial)"]
+    assert chunks.main([str(t), str(walls), "--out", str(tmp_path / "out"), "--dry-run"]) == 0
+    capsys.readouterr()
+    with pytest.raises(SystemExit):
+        chunks.main([str(t), str(cell), "--out", str(tmp_path / "out"), "--dry-run"])
+    err = capsys.readouterr().err
+    assert "holds runs of another scene (small (biaxial))" in err and "out_periodic_biaxial" in err
+
+
 def toy_study(tmp_path, monkeypatch, table_text):
     """A table, an empty scene, RUNS_ROOT and the results folder in ``tmp_path``; the analysis
     subprocesses are skipped (not under test), git still runs (the provenance records)."""
