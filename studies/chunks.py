@@ -364,8 +364,21 @@ def finished(run_folder: Path) -> bool:
     return not status.startswith("interrupted")
 
 
-def status(table: Path, out: Path) -> tuple[list[dict], list[dict], dict]:
-    """(done lines, remaining lines, calibrated cost per template: :func:`calibrate_each`) of a table."""
+def status(table: Path, out: Path, scene: str | None = None) -> tuple[list[dict], list[dict], dict]:
+    """(done lines, remaining lines, calibrated cost per template: :func:`calibrate_each`) of a table
+    whose runs are collected under ``out``.
+
+    Raises
+    ------
+    ValueError
+        ``scene`` given (a scene file's stem) and ``out`` holds runs of another scene (:func:`other_scenes`):
+        a line's key names its cells, not its scene, so they would count as this scene's lines done.
+    """
+    if scene is not None and (mixed := other_scenes(out, scene)):
+        raise ValueError(f"{records.portable_path(out)} holds runs of another scene ({mixed[0]}"
+                         + (f" and {len(mixed) - 1} more" if len(mixed) > 1 else "") + "), which would count as "
+                         f"this scene's lines done: give its runs a folder of their own, --out "
+                         f"{records.portable_path(out)}_{scene}")
     lines = launcher.table_lines(table)
     for ln in lines:  # every line's templates exist, before any work
         work(ln)
@@ -499,14 +512,9 @@ def main(argv=None) -> int:
             a.hours, stop_after = max(hours_left, 0.0), max(hours_left, 0.0)
         a.hours, stop_after = min(a.hours, max(hours_left, 0.0)), min(stop_after, max(hours_left, 0.0))
     out = results_folder(table, a.out)
-    if mixed := other_scenes(out, scene.stem):  # a line's key names its cells, not its scene
-        ap.error(f"{records.portable_path(out)} holds runs of another scene ({mixed[0]}"
-                 + (f" and {len(mixed) - 1} more" if len(mixed) > 1 else "") + f"), which would count as this "
-                 f"scene's lines done: give its runs a folder of their own, --out "
-                 f"{records.portable_path(out)}_{scene.stem}")
     try:
-        done, todo, cost = status(table, out)
-    except ValueError as err:  # a faulty table line, named by the reader
+        done, todo, cost = status(table, out, scene.stem)
+    except ValueError as err:  # a faulty table line, named by the reader, or a folder of another scene
         ap.error(str(err))
     todo, n_left = matching(todo, a.only), len(todo)
     left = left_fractions(table.stem, todo)

@@ -83,7 +83,7 @@ def price(stem: str, cluster: dict = CLUSTER, tables_dir: Path = TABLES, results
     scene, calibration, purpose, which = cluster[stem]
     calib_done = []
     path = Path(tables_dir) / f"{stem}.table"
-    done, todo, cost = chunks.status(path, _results(stem, results_dir))
+    done, todo, cost = chunks.status(path, _results(stem, results_dir), Path(scene).stem)
     source = f"{stem}'s {len(done)} collected lines"
     if not done and calibration:
         calib_done, _, cost = chunks.status(Path(tables_dir) / f"{calibration}.table", _results(calibration, results_dir))
