@@ -83,6 +83,13 @@ def _num(v, fmt="{:.1f}") -> str:
     return "-" if math.isnan(x) else fmt.format(x)
 
 
+def size_line(z: Path) -> str:
+    """A study's size convergence in one line, from its ``size.json`` (:mod:`analysis.size`)."""
+    return f"Size convergence ({z.parent.name}/size.md, fig_size.png): " + "; ".join(
+        f"{size.label((c['shape'], c['confining_stress_pa'], c.get('inertial', -1)))}: {size.verdict(c)}"
+        + (f", {inf}" if (inf := size.at_infinity(c)) else "") for c in json.loads(z.read_text()))
+
+
 def sff_worst(rows: list[dict]) -> str:
     """The SFF predictions' largest relative errors over a study's runs, as text.
 
@@ -155,9 +162,10 @@ def headlines(results: Path) -> dict[str, list[str]]:
         out["studies"] += ["", f"`{h.parent.name}` ({h.parent.name}/headline.md):", "",
                            *h.read_text().splitlines()[4:]]
         if (z := h.parent / "size.json").is_file():  # the size convergence behind those cells (analysis/size.py)
-            out["studies"] += ["", f"Size convergence ({h.parent.name}/size.md, fig_size.png): " + "; ".join(
-                f"{size.label((c['shape'], c['confining_stress_pa'], c.get('inertial', -1)))}: {size.verdict(c)}"
-                + (f", {inf}" if (inf := size.at_infinity(c)) else "") for c in json.loads(z.read_text()))]
+            out["studies"] += ["", size_line(z)]
+    for z in _current((results / "studies").glob("*/size.json")):  # a size series over several studies' runs
+        if not (z.parent / "headline.md").is_file():
+            out["studies"] += ["", size_line(z)]
     for sc in _current((results / "studies").glob("*/scenes.json")):  # which scene gives the critical values
         d = json.loads(sc.read_text())
         a, b = d["labels"]

@@ -32,8 +32,8 @@ def load(folder: str | Path) -> dict:
     Returns
     -------
     dict
-        ``name`` (the folder's name), ``params``, ``summary``, ``provenance`` (dicts) and ``history``
-        (column -> (n,) array, SI units).
+        ``name`` (the folder's name), ``folder`` (its path, as given), ``params``, ``summary``,
+        ``provenance`` (dicts) and ``history`` (column -> (n,) array, SI units).
 
     Raises
     ------
@@ -51,7 +51,7 @@ def load(folder: str | Path) -> dict:
     except (ValueError, TypeError, csv.Error, UnicodeDecodeError) as err:
         raise RunError(f"{folder}: history.csv is unreadable ({err}); rerun the table line that makes it") from None
     prov = folder / "provenance.json"
-    out = {"name": folder.name, "history": history}
+    out = {"name": folder.name, "folder": str(folder), "history": history}
     for key, path in (("params", folder / "params.json"), ("summary", folder / "summary.json"), ("provenance", prov)):
         try:
             out[key] = json.loads(path.read_text()) if path.is_file() else {}

@@ -7,9 +7,12 @@
 run of the same name in the other, the same cloud (seed, shape, size, stress) in two scenes. Per
 cell (shape x confining stress x particles), for each scene: how many runs finished and how many
 met the critical-state criterion (:mod:`analysis.strength`), and the peak, critical and
-end-window angles over the seeds with their 95 % intervals; then the per-seed differences B - A
-(:func:`analysis.intervals.paired_difference`), the critical one over the pairs where both runs
-met the criterion.
+end-window angles over the seeds with their 95 % intervals, and the late drift of the porosity
+inside the sample (:data:`DRIFTS`: the central window's porosity per unit strain over the last
+criterion window, from an analysed run's ``analysis.csv``; :func:`analysis.study_summary.drift`),
+which tells a dilation of the interior from one of the walls' boundary layers; then the per-seed
+differences B - A (:func:`analysis.intervals.paired_difference`), the critical one over the pairs
+where both runs met the criterion.
 
 Which scene gives the cell's critical-state values (:func:`verdict`):
 
@@ -33,11 +36,13 @@ from pathlib import Path
 
 from shapes import records
 
-from . import intervals, runs
+from . import intervals, runs, study_summary
 
 __all__ = ["pairs", "cells_of", "compare", "verdict", "markdown", "figure", "main"]
 
 ANGLES = ("peak", "critical", "end")
+#: The late drifts compared beside the angles: column -> its :mod:`analysis.study_summary` column.
+DRIFTS = {"central_slope": "porosity_central_slope"}
 
 
 def pairs(a: list[dict], b: list[dict]) -> list[tuple[dict, dict]]:
@@ -61,6 +66,12 @@ def _angle(summary: dict, which: str) -> float:
     if which == "critical" and not summary.get("critical_reached"):
         return math.nan
     return float(summary.get(f"{which}_friction_deg", math.nan))
+
+
+def _drift(run: dict, column: str) -> float:
+    """A run's late porosity drift (:data:`DRIFTS`' column), NaN where its folder was not analysed."""
+    v = study_summary.late_columns(Path(run["folder"]))[column] if "folder" in run else ""
+    return float(v) if v != "" else math.nan
 
 
 def verdict(row: dict, labels=("A", "B")) -> str:
@@ -91,9 +102,10 @@ def compare(a: list[dict], b: list[dict], labels=("A", "B")) -> list[dict]:
     list of dict
         ``shape``, ``confining_stress_pa``, ``particles``, ``pairs``; per scene s in (a, b):
         ``critical_runs_s``, ``<angle>_mean_s`` and ``<angle>_half_width_s`` (degrees, 95 %),
-        ``x_end_s`` (the mean loading variable at the end); the differences B - A:
-        ``<angle>_diff``, ``<angle>_diff_low``, ``<angle>_diff_high`` and ``critical_pairs``;
-        and ``verdict``.
+        ``x_end_s`` (the mean loading variable at the end), ``central_slope_mean_s`` (the
+        :data:`DRIFTS`, porosity per unit strain; NaN where no run of the cell was analysed); the
+        differences B - A: ``<angle>_diff``, ``<angle>_diff_low``, ``<angle>_diff_high`` (and
+        ``central_slope_diff...`` alike) and ``critical_pairs``; and ``verdict``.
     """
     out = []
     for (shape, stress, n, _), ps in cells_of(a, b).items():
@@ -105,9 +117,12 @@ def compare(a: list[dict], b: list[dict], labels=("A", "B")) -> list[dict]:
                 m = intervals.mean_interval([_angle(x, which) for x in s])  # NaN (not reached) left out
                 row[f"{which}_mean_{side}"], row[f"{which}_half_width_{side}"] = m["mean"], m["half_width"]
             row[f"x_end_{side}"] = sum(float(x.get("x_end", math.nan)) for x in s) / len(s)
-        for which in ANGLES:
-            d = intervals.paired_difference([_angle(p[1]["summary"], which) for p in ps],
-                                            [_angle(p[0]["summary"], which) for p in ps])  # a pair with a NaN left out
+            for name, column in DRIFTS.items():
+                row[f"{name}_mean_{side}"] = intervals.mean_interval([_drift(p[k], column) for p in ps])["mean"]
+        values = {w: [[_angle(p[k]["summary"], w) for p in ps] for k in (0, 1)] for w in ANGLES}
+        values.update({name: [[_drift(p[k], column) for p in ps] for k in (0, 1)] for name, column in DRIFTS.items()})
+        for which, (va, vb) in values.items():
+            d = intervals.paired_difference(vb, va)  # a pair with a NaN left out
             row[f"{which}_diff"], row[f"{which}_diff_low"], row[f"{which}_diff_high"] = d["mean"], d["low"], d["high"]
             if which == "critical":
                 row["critical_pairs"] = d["n"]
@@ -120,17 +135,21 @@ def markdown(rows: list[dict], labels=("A", "B")) -> str:
     """The comparison as Markdown: each scene's angles +- 95 % half-widths and the paired differences."""
     f = intervals.pm
 
-    def d(r, w):
+    def d(r, w, digits=1):
         if not math.isfinite(r[f"{w}_diff"]):
             return "-"
         if not math.isfinite(r[f"{w}_diff_low"]):  # one pair: no interval
-            return f"{r[f'{w}_diff']:+.1f}"
-        return f"{r[f'{w}_diff']:+.1f} [{r[f'{w}_diff_low']:+.1f}, {r[f'{w}_diff_high']:+.1f}]"
+            return f"{r[f'{w}_diff']:+.{digits}f}"
+        return f"{r[f'{w}_diff']:+.{digits}f} [{r[f'{w}_diff_low']:+.{digits}f}, {r[f'{w}_diff_high']:+.{digits}f}]"
+
+    def slope(v):
+        return f"{v:+.3f}" if math.isfinite(v) else "-"
     A, B = labels
     out = [f"| shape | sigma (kPa) | particles | pairs | critical reached {A} / {B} | peak {A} | peak {B} | "
            f"peak {B} - {A} | critical {A} | critical {B} | critical {B} - {A} [pairs] | end {A} | end {B} | "
-           f"strain at end {A} / {B} | critical values from |",
-           "|" + "---|" * 15]
+           f"end {B} - {A} | central porosity slope {A} / {B} | slope {B} - {A} | strain at end {A} / {B} | "
+           f"critical values from |",
+           "|" + "---|" * 18]
     for r in rows:
         out.append(f"| {r['shape']} | {r['confining_stress_pa'] / 1e3:g} | {r['particles']} | {r['pairs']} | "
                    f"{r['critical_runs_a']} / {r['critical_runs_b']} | "
@@ -138,7 +157,8 @@ def markdown(rows: list[dict], labels=("A", "B")) -> str:
                    f"{d(r, 'peak')} | {f(r['critical_mean_a'], r['critical_half_width_a'])} | "
                    f"{f(r['critical_mean_b'], r['critical_half_width_b'])} | {d(r, 'critical')} [{r['critical_pairs']}] | "
                    f"{f(r['end_mean_a'], r['end_half_width_a'])} | {f(r['end_mean_b'], r['end_half_width_b'])} | "
-                   f"{r['x_end_a']:.3f} / {r['x_end_b']:.3f} | {r['verdict']} |")
+                   f"{d(r, 'end')} | {slope(r['central_slope_mean_a'])} / {slope(r['central_slope_mean_b'])} | "
+                   f"{d(r, 'central_slope', 3)} | {r['x_end_a']:.3f} / {r['x_end_b']:.3f} | {r['verdict']} |")
     return "\n".join(out) + "\n"
 
 
@@ -183,13 +203,16 @@ def main(argv=None) -> int:
     records.write_text(out / "scenes.md", f"# {A} against {B}, run by run\n\n"
                        f"Runs of the same description paired (same seed, shape, size and stress). Angles in degrees: "
                        f"mean over the seeds +- the 95 % t-interval's half-width; differences {B} - {A} per seed with "
-                       f"their 95 % interval; the critical angle over the runs that met the criterion. Which scene "
+                       f"their 95 % interval; the critical angle over the runs that met the criterion. The central "
+                       f"porosity slope: the porosity of the sample's middle half per unit strain over the last "
+                       f"criterion window (a dilating interior > 0), the mean over the analysed runs. Which scene "
                        f"gives the critical values: neither when in neither the criterion held in half of the runs "
                        f"(met by chance at this size); else the one where more runs met it; on a tie {B} if the "
                        f"paired critical difference is resolved, else {A} (`analysis/scenes.py`).\n\n"
                        + markdown(rows, (A, B)))
     records.write_figure(out / "fig_scenes.png", figure(ra, rb, (A, B)), "analysis/scenes.py")
-    used = [Path(d) / r["name"] / "summary.json" for d, rs in ((a.runs_a, ra), (a.runs_b, rb)) for r in rs]
+    used = [f for r in ra + rb for name in ("summary.json", "analysis.json", "analysis.csv")
+            if (f := Path(r["folder"]) / name).is_file()]
     records.write_json(out / "scenes_provenance.json", records.provenance(used, {"runs_a": a.runs_a, "runs_b": a.runs_b,
                                                                                  "labels": [A, B]}))
     return 1 if fa or fb else 0

@@ -12,8 +12,11 @@ chi2 per degree of freedom where that exceeds 1 (the means scatter about the lin
 seeds allow). Coverage on constructed series of three sizes, three seeds, constant or falling
 scatter: within 0.92-0.99 over 400 trials (``pytest tests/test_size.py -k three_sizes``).
 
-``python -m analysis.size RUNS --out DIR`` applies it to a folder of run folders (a size series,
-e.g. ``results/studies/size_2d/runs``), per cell (shape x confining stress): ``size.csv`` (the
+``python -m analysis.size RUNS [RUNS ...] --out DIR`` applies it to folders of run folders (a size
+series, e.g. ``results/studies/size_2d/runs``; or the sizes of one scene spread over several studies,
+such as the periodic cell's 800 and 1600 in ``walls_vs_periodic`` and its 2000 in
+``seed2_paper_periodic_biaxial``: runs of two scenes, or two runs of one name, are refused), per cell
+(shape x confining stress): ``size.csv`` (the
 per-size intervals and the steps), ``size.json`` (the verdicts and extrapolations), ``size.md``
 and ``fig_size.png`` (each angle against N^(-1/d) with its interval and the fitted line). A
 critical angle counts only from runs that reached the critical state; the end window's angle (the
@@ -34,7 +37,7 @@ from shapes import records
 from . import intervals, runs
 from .intervals import number
 
-__all__ = ["TOLERANCE", "by_size", "steps", "extrapolate", "study_size", "rows_of", "label", "main"]
+__all__ = ["TOLERANCE", "by_size", "steps", "extrapolate", "study_size", "rows_of", "label", "load_series", "main"]
 
 #: Largest change to the next size for a converged size (degrees): the angles the verdict is on.
 TOLERANCE = {"peak_friction_deg": 0.5, "critical_friction_deg": 1.0}
@@ -281,9 +284,43 @@ def figure(results: dict, dims: dict):
     return fig
 
 
+def load_series(folders: list[str]) -> tuple[list[dict], list[dict], list[Path]]:
+    """The runs of one scene's size series spread over ``folders`` (folders of run folders).
+
+    Returns
+    -------
+    tuple
+        The runs (:func:`analysis.runs.load`), the failures (:func:`analysis.runs.load_each`) and,
+        per run, its folder.
+
+    Raises
+    ------
+    analysis.runs.RunError
+        The folders hold runs of more than one scene (walls and a periodic cell are two series), or
+        two runs of one name (the same line collected twice); the message names them and the fix.
+    """
+    loaded, failures, where = [], [], []
+    for folder in folders:
+        good, bad = runs.load_each(folder)
+        loaded += good
+        failures += bad
+        where += [Path(folder) / r["name"] for r in good]
+    scenes = sorted({str(r["params"].get("scene", "")) for r in loaded})
+    if len(scenes) > 1:
+        raise runs.RunError(f"{', '.join(folders)} hold runs of the scenes {', '.join(scenes)}: a size series is of one "
+                            "scene; give the folders of one scene")
+    seen: dict[str, Path] = {}
+    for r, f in zip(loaded, where):
+        if r["name"] in seen:
+            raise runs.RunError(f"the run {r['name']} is in both {seen[r['name']].parent} and {f.parent}: give one of them")
+        seen[r["name"]] = f
+    return loaded, failures, where
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m analysis.size", description=__doc__.splitlines()[0])
-    ap.add_argument("runs_dir", help="a folder of run folders (results/studies/<table>/runs or $RUNS_ROOT/<table>)")
+    ap.add_argument("runs_dir", nargs="+", help="folders of run folders of one scene (results/studies/<table>/runs or "
+                                                "$RUNS_ROOT/<table>)")
     ap.add_argument("--out", required=True)
     ap.add_argument("--peak-tolerance", type=float, default=TOLERANCE["peak_friction_deg"], metavar="DEG",
                     help=f"the peak angle's tolerance (default {TOLERANCE['peak_friction_deg']:g}; a direct-shear box "
@@ -292,10 +329,14 @@ def main(argv=None) -> int:
     if not a.peak_tolerance > 0:
         ap.error(f"--peak-tolerance {a.peak_tolerance}: give a positive angle in degrees")
     tolerance = {**TOLERANCE, "peak_friction_deg": a.peak_tolerance}
-    loaded, failures = runs.load_each(a.runs_dir)
+    try:
+        loaded, failures, where = load_series(a.runs_dir)
+    except runs.RunError as err:
+        print(f"size: {err}", file=sys.stderr)
+        return 2
     groups = rows_of(loaded)
     if not groups:
-        print(f"size: no finished run under {a.runs_dir}", file=sys.stderr)
+        print(f"size: no finished run under {', '.join(a.runs_dir)}", file=sys.stderr)
         return 2
     dims = {key: rows[0]["dim"] for key, rows in groups.items()}
     results = {key: study_size(rows, tolerance=tolerance, dim=dims[key]) for key, rows in sorted(groups.items())}
@@ -306,14 +347,15 @@ def main(argv=None) -> int:
     records.write_csv(out / "size.csv", table)
     records.write_json(out / "size.json", [{"shape": k[0], "confining_stress_pa": k[1], "inertial": k[2], **v}
                                            for k, v in results.items()])
-    records.write_text(out / "size.md", f"# Size convergence of {Path(a.runs_dir).parent.name}\n\n"
+    studies = " and ".join(Path(d).parent.name for d in a.runs_dir)
+    records.write_text(out / "size.md", f"# Size convergence of {studies}\n\n"
                        "Per size the mean over the seeds; a step is the change of the mean to the next size with the "
                        "95 % Welch interval; converged where the whole interval is within the tolerance "
                        "(analysis/size.py). The end window (every run's last criterion window, reached or not) is "
                        "shown beside the verdict's two angles and never called critical.\n\n" + markdown(results))
     records.write_figure(out / "fig_size.png", figure(results, dims), "analysis/size.py")
     records.write_json(out / "size_provenance.json", records.provenance(
-        [Path(a.runs_dir) / r["name"] / "summary.json" for r in loaded], {"runs_dir": a.runs_dir, "tolerance_deg": tolerance}))
+        [f / "summary.json" for f in where], {"runs_dir": [records.portable_path(d) for d in a.runs_dir], "tolerance_deg": tolerance}))
     return 1 if failures else 0
 
 

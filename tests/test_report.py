@@ -40,6 +40,12 @@ def test_a_chunked_study_shows_its_cells_and_its_size_verdicts(tmp_path):
     assert ("Size convergence (size_2d/size.md, fig_size.png): seed2_rhombus at 1600 kPa: 1600, at N -> infinity "
             "(N^(-1/d) fit) peak 39.5 +- 3.3; seed2_circular at 1600 kPa: not converged, at N -> infinity (N^(-1/d) "
             "fit) peak 39.5 +- 3.3; spheres at 1600 kPa: one size (no step judged)") in text
+    series = tmp_path / "studies" / "size_2d_periodic"  # a series over several studies' runs: no headline of its own
+    series.mkdir()
+    (series / "size.json").write_text(json.dumps([{"shape": "seed2_circular", "confining_stress_pa": 1.6e6,
+                                                   "converged_at": None, **two}]))
+    assert ("Size convergence (size_2d_periodic/size.md, fig_size.png): seed2_circular at 1600 kPa: not converged"
+            in report.report(tmp_path))
 
 
 def test_the_scene_comparison_shows_which_scene_gives_the_critical_values(tmp_path):

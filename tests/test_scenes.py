@@ -66,3 +66,38 @@ def test_too_few_critical_pairs_decide_nothing_and_the_command_writes_its_table(
     assert "| seed2_rhombus | 1600 | 800 | 1 | 1 / 1 |" in text and "undecided" in text
     assert json.loads((tmp_path / "out" / "scenes.json").read_text())["labels"] == ["walls", "cell"]
     assert (tmp_path / "out" / "fig_scenes.png").stat().st_size > 10_000
+
+
+def analysed(folder, central_slope, window=(0.2, 0.4)):
+    """Give a run folder the analysis a study summary reads: over ``window`` its central porosity
+    grows by ``central_slope`` a unit strain."""
+    from shapes import records
+    (folder / "analysis.json").write_text(json.dumps({"window_used": list(window)}))
+    records.write_csv(folder / "analysis.csv", [{"strain": x, "porosity_walls": 0.15, "porosity_central": 0.14 + central_slope * x}
+                                                for x in (0.0, 0.2, 0.25, 0.3, 0.35, 0.4)])
+
+
+def test_the_central_porosity_drift_is_paired_beside_the_angles(tmp_path):
+    """Constructed: between walls the interior loosens by 0.08 a unit strain, in the cell by 0.01
+    (+-0.002 per seed); the end windows differ by -1.5 +- 0.5. The paired differences are those of
+    the constructed values; a cell with runs not analysed has no drift (NaN), not a zero."""
+    walls, cell = tmp_path / "walls", tmp_path / "cell"
+    for k, (noise, dend) in enumerate(((0.002, -1.0), (0.0, -1.5), (-0.002, -2.0)), 1):
+        run(walls, f"r{k}", k, 38.0, end=24.5)
+        run(cell, f"r{k}", k, 40.0, end=24.5 + dend)
+        analysed(walls / f"r{k}", 0.08)
+        analysed(cell / f"r{k}", 0.01 + noise)
+    run(walls, "s1", 1, 30.0, shape="seed2_circular")
+    run(cell, "s1", 1, 31.0, shape="seed2_circular")
+    rows = {r["shape"]: r for r in scenes.compare(load(walls), load(cell), ("walls", "cell"))}
+    row = rows["seed2_rhombus"]
+    assert row["central_slope_mean_a"] == pytest.approx(0.08) and row["central_slope_mean_b"] == pytest.approx(0.01)
+    drift = intervals.paired_difference([0.012, 0.01, 0.008], [0.08] * 3)
+    assert row["central_slope_diff"] == pytest.approx(-0.07)
+    assert (row["central_slope_diff_low"], row["central_slope_diff_high"]) == pytest.approx((drift["low"], drift["high"]))
+    assert row["end_diff"] == pytest.approx(-1.5) and row["end_diff_high"] < 0
+    assert math.isnan(rows["seed2_circular"]["central_slope_mean_a"]) and math.isnan(rows["seed2_circular"]["central_slope_diff"])
+    assert scenes.main([str(walls), str(cell), "--out", str(tmp_path / "out")]) == 0
+    text = (tmp_path / "out" / "scenes.md").read_text()
+    assert f"| +0.080 / +0.010 | -0.070 [{drift['low']:+.3f}, {drift['high']:+.3f}] |" in text
+    assert "| -1.5 [" in text

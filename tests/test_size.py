@@ -147,3 +147,37 @@ def test_the_interval_moves_smoothly_as_a_mean_crosses_the_lines_scatter():
         return size.extrapolate(cells)["phi_inf_half_width"]
     widths = [width(m) for m in np.linspace(31.0, 33.5, 26)]
     assert max(abs(np.diff(widths))) < 0.2 * min(widths)  # no jump where chi2 per dof passes 1
+
+
+def test_a_series_over_two_studies_joins_its_sizes_and_refuses_two_scenes_or_one_run_twice(tmp_path, capsys):
+    """The cell's sizes spread over two studies (800 and 1600 in one, 2000 in another) make one series:
+    its steps are those of the joined seeds; a folder of walled runs beside them, or one run in both
+    folders, is refused before anything is written."""
+    import json
+
+    def put(folder, name, n, peak, scene="periodic_biaxial"):
+        f = tmp_path / folder / "runs" / name
+        f.mkdir(parents=True)
+        (f / "params.json").write_text(json.dumps({"scene": scene, "kind": "biaxial", "confining_stress_pa": 1.6e6,
+                                                   "shape": "seed2_circular", "seed": 1, "n": n}))
+        (f / "summary.json").write_text(json.dumps({"status": "done", "n_particles": n, "peak_friction_deg": peak,
+                                                    "critical_reached": False, "end_friction_deg": peak - 10}))
+        (f / "history.csv").write_text("x,stress_ratio,eps_v\n0,0,0\n")
+    for k, d in enumerate((-0.2, 0.0, 0.2), 1):
+        put("a", f"n1600_s{k}", 1600, 27.0 + d)
+        put("b", f"n2000_s{k}", 2000, 28.0 + 2 * d)
+    out = tmp_path / "out"
+    assert size.main([str(tmp_path / "a" / "runs"), str(tmp_path / "b" / "runs"), "--out", str(out)]) == 0
+    (res,) = json.loads((out / "size.json").read_text())
+    (step,) = res["peak_friction_deg"]["steps"]
+    assert (step["particles"], step["particles_next"]) == (1600, 2000) and step["change"] == pytest.approx(1.0)
+    va, vb = 0.2 ** 2 / 3, 0.4 ** 2 / 3  # the seeds' variances of the means
+    dof = (va + vb) ** 2 / (va ** 2 / 2 + vb ** 2 / 2)
+    assert step["half_width"] == pytest.approx(intervals.t_quantile(dof) * math.sqrt(va + vb), rel=1e-6)
+    assert "a and b" in (out / "size.md").read_text()
+    put("walls", "n800_s1", 800, 25.0, scene="biaxial")
+    assert size.main([str(tmp_path / "a" / "runs"), str(tmp_path / "walls" / "runs"), "--out", str(tmp_path / "mixed")]) == 2
+    assert "one scene" in capsys.readouterr().err and not (tmp_path / "mixed").exists()
+    put("c", "n1600_s1", 1600, 27.0)
+    assert size.main([str(tmp_path / "a" / "runs"), str(tmp_path / "c" / "runs"), "--out", str(tmp_path / "twice")]) == 2
+    assert "in both" in capsys.readouterr().err and not (tmp_path / "twice").exists()
