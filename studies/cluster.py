@@ -9,7 +9,8 @@ each line whole (a cluster starts it afresh: this machine's checkpoints are not 
 lines, or, while it has none, of its calibration table's (the walled 2D size series for seed 2's
 table: the same scene at the same rate, stress and length; the direct-shear tables carry their
 own coefficient, :data:`studies.chunks.SHEAR_COST`), the longest line on one core, and the one
-SLURM command that runs them (:func:`yade_cases.table.sbatch_command`). Writes
+SLURM command that runs them (:func:`yade_cases.table.sbatch_command`; a table run in a second scene,
+such as seed 2's paper table in the periodic cell, is an entry of its own, :class:`Job`). Writes
 ``cluster_jobs.md``, ``cluster_jobs.json`` and ``cluster_jobs_provenance.json`` (default
 ``results/studies/``); the report (:mod:`analysis.report`) shows them beside the headline numbers
 they would narrow.
@@ -19,6 +20,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import NamedTuple
 
 from shapes import records
 from studies import chunks
@@ -27,37 +29,58 @@ from yade_cases import table as tables
 #: Where the tables are.
 TABLES = records.REPO / "yade_cases" / "tables"
 
-#: table stem -> (scene, calibration table stem or None, what it is for, the lines it sends: "all"
-#: those left, or "long" ones only, those longer than one chunk)
+class Job(NamedTuple):
+    """One entry of :data:`CLUSTER`: a table run in one scene."""
+    scene: str
+    #: the table whose collected lines price this one while it has none of its own (or None)
+    calibration: str | None
+    purpose: str
+    #: the lines it sends: "all" those left, or "long" ones only, those longer than one chunk
+    which: str
+    #: the table's stem when it is not the entry's name: a table's second scene, whose collected runs
+    #: are in ``results/studies/<stem>_<scene's stem>`` (:func:`studies.chunks.other_scenes`) and whose
+    #: run folders need a ``RUNS_ROOT`` of their own (both scenes name them ``<table>/<description>``)
+    table: str | None = None
+
+
+#: results folder's name (the table's stem, or ``<stem>_<scene's stem>`` for its second scene) -> :class:`Job`
 CLUSTER = {
-    "seed2_paper": ("yade_cases/biaxial.py", "size_2d",
-                    "seed 2 at paper scale: the eight shapes at the five pressures, three seeds (five at 1.6 MPa), "
-                    "2000 particles", "all"),
-    "seed1_direct_shear": ("yade_cases/direct_shear.py", None,
-                           "seed 1 at paper scale: spheres, sea and river sand at 50, 100, 200 kPa, three seeds, "
-                           "box 40 x 40 x 16 d50", "all"),
-    "shear_box_size": ("yade_cases/direct_shear.py", None,
-                       "the direct-shear box that converges: L = 16-40 d50, spheres and sea sand, three seeds", "all"),
-    "size_2d": ("yade_cases/biaxial.py", None, "the 2D size series' lines longer than a chunk", "long"),
-    "size_3d": ("yade_cases/biaxial.py", None, "the 3D size series' lines longer than a chunk", "long"),
-    "strain_length": ("yade_cases/biaxial.py", "size_2d",
-                      "is 40 % long enough: the rhombus at 1600 to 60 %, judged at 40 and 60 %: lines longer than a chunk",
-                      "long"),
-    "rate_2d": ("yade_cases/biaxial.py", "size_2d",
-                "the loading rate where the critical state holds (discs at 1600, I = 5e-4 and 1e-4): lines longer "
-                "than a chunk", "long"),
-    "walls_vs_periodic": ("yade_cases/periodic_biaxial.py", None,
-                          "the periodic cell's pairs of the walled runs: lines longer than a chunk", "long"),
+    "seed2_paper": Job("yade_cases/biaxial.py", "size_2d",
+                       "seed 2 at paper scale: the eight shapes at the five pressures, three seeds (five at 1.6 MPa), "
+                       "2000 particles", "all"),
+    "seed2_paper_periodic_biaxial": Job("yade_cases/periodic_biaxial.py", "walls_vs_periodic",
+                                        "seed 2 at paper scale in the periodic cell, where the critical-state values "
+                                        "come from (analysis/scenes.py): the same lines", "all", table="seed2_paper"),
+    "seed1_direct_shear": Job("yade_cases/direct_shear.py", None,
+                              "seed 1 at paper scale: spheres, sea and river sand at 50, 100, 200 kPa, three seeds, "
+                              "box 40 x 40 x 16 d50", "all"),
+    "shear_box_size": Job("yade_cases/direct_shear.py", None,
+                          "the direct-shear box that converges: L = 16-40 d50, spheres and sea sand, three seeds", "all"),
+    "size_2d": Job("yade_cases/biaxial.py", None, "the 2D size series' lines longer than a chunk", "long"),
+    "size_3d": Job("yade_cases/biaxial.py", None, "the 3D size series' lines longer than a chunk", "long"),
+    "strain_length": Job("yade_cases/biaxial.py", "size_2d",
+                         "is 40 % long enough: the rhombus at 1600 to 60 %, judged at 40 and 60 %: lines longer than a "
+                         "chunk", "long"),
+    "rate_2d": Job("yade_cases/biaxial.py", "size_2d",
+                   "the loading rate where the critical state holds (discs at 1600, I = 5e-4 and 1e-4): lines longer "
+                   "than a chunk", "long"),
+    "walls_vs_periodic": Job("yade_cases/periodic_biaxial.py", None,
+                             "the periodic cell's pairs of the walled runs: lines longer than a chunk", "long"),
 }
+
+
+def table_of(name: str, cluster: dict = CLUSTER) -> str:
+    """The table stem of a :data:`CLUSTER` entry."""
+    return Job(*cluster[name]).table or name
 
 
 def stems(cluster: dict = CLUSTER) -> list[str]:
     """The stems of the tables ``cluster`` prices and of those that calibrate them."""
-    return sorted(set(cluster) | {c for _, c, _, _ in cluster.values() if c})
+    return sorted({table_of(k, cluster) for k in cluster} | {c for v in cluster.values() if (c := Job(*v).calibration)})
 
 
-def _results(stem: str, results_dir: Path | None) -> Path:
-    return chunks.results_folder(stem, Path(results_dir) / stem if results_dir else None)
+def _results(name: str, results_dir: Path | None) -> Path:
+    return chunks.results_folder(name, Path(results_dir) / name if results_dir else None)
 
 
 def price(stem: str, cluster: dict = CLUSTER, tables_dir: Path = TABLES, results_dir: Path | None = None) -> dict:
@@ -66,7 +89,8 @@ def price(stem: str, cluster: dict = CLUSTER, tables_dir: Path = TABLES, results
     Parameters
     ----------
     stem : str
-        The table (``<tables_dir>/<stem>.table``), a key of ``cluster``.
+        A key of ``cluster``: the results folder's name, the table's stem (``<tables_dir>/<stem>.table``)
+        unless its :class:`Job` names another.
     cluster : dict
         As :data:`CLUSTER`: whether the table sends every line left or only those longer than a chunk.
     tables_dir, results_dir : pathlib.Path
@@ -80,9 +104,9 @@ def price(stem: str, cluster: dict = CLUSTER, tables_dir: Path = TABLES, results
         ``core_hours``, ``longest_line`` and ``longest_hours``, ``priced_with`` and ``command``
         (None when no line is sent).
     """
-    scene, calibration, purpose, which = cluster[stem]
+    scene, calibration, purpose, which, _ = Job(*cluster[stem])
     calib_done = []
-    path = Path(tables_dir) / f"{stem}.table"
+    path = Path(tables_dir) / f"{table_of(stem, cluster)}.table"
     done, todo, cost = chunks.status(path, _results(stem, results_dir), Path(scene).stem)
     source = f"{stem}'s {len(done)} collected lines"
     if not done and calibration:
@@ -104,22 +128,26 @@ def price(stem: str, cluster: dict = CLUSTER, tables_dir: Path = TABLES, results
             "core_hours": round(sum(hours), 1),
             "longest_line": todo[longest]["description"] if todo else None,
             "longest_hours": round(hours[longest], 1) if todo else 0.0, "priced_with": source,
-            "command": command(path, scene, [ln["line"] for ln in todo]) if todo else None}
+            "command": command(path, scene, [ln["line"] for ln in todo], own_runs_root=table_of(stem, cluster) != stem)
+            if todo else None}
 
 
 def inputs(cluster: dict = CLUSTER, tables_dir: Path = TABLES, results_dir: Path | None = None) -> list[Path]:
     """What the prices are made of, per table: the table, and its collected lines and their wall
     times (the coefficients): committed files only, never this machine's run folders."""
-    return [p for stem in stems(cluster) for p in [Path(tables_dir) / f"{stem}.table",
-                                                   *sorted((_results(stem, results_dir) / "runs").glob("*/line.json")),
-                                                   *sorted((_results(stem, results_dir) / "runs").glob("*/history.csv"))]]
+    names = sorted(set(cluster) | {c for v in cluster.values() if (c := Job(*v).calibration)})
+    return [*(Path(tables_dir) / f"{stem}.table" for stem in stems(cluster)),
+            *(p for name in names for f in ("line.json", "history.csv")
+              for p in sorted((_results(name, results_dir) / "runs").glob(f"*/{f}")))]
 
 
-def command(path: Path, scene: str, lines: list[int]) -> str:
+def command(path: Path, scene: str, lines: list[int], own_runs_root: bool = False) -> str:
     """The sbatch command of a table's ``lines``, with the table's path from the repository's root
-    (the folder it is submitted from)."""
+    (the folder it is submitted from); for a table's second scene (``own_runs_root``) with a
+    ``RUNS_ROOT`` of its own below the shared one, ``$RUNS_ROOT/<scene's stem>``."""
     words = tables.sbatch_command(path, scene, lines)
-    return " ".join(records.portable_path(w) if w == str(path) else w for w in words)
+    text = " ".join(records.portable_path(w) if w == str(path) else w for w in words)
+    return f"RUNS_ROOT=$RUNS_ROOT/{Path(scene).stem} {text}" if own_runs_root else text
 
 
 def markdown(rows: list[dict]) -> str:
@@ -131,15 +159,17 @@ def markdown(rows: list[dict]) -> str:
            "folders outlive the session). For each: the lines, their cost on one core each (`scripts/study-chunk`'s estimate), the "
            "longest line, and the SLURM command that runs them (`RUNS_ROOT` on the shared file system; then "
            "`scripts/reproduce --full --adopt <table>_runs` for a paper-scale table, or `scripts/study-chunk TABLE "
-           "SCENE` with that `RUNS_ROOT` for a series, which collects the finished runs at once). A line "
+           "SCENE` with that `RUNS_ROOT` for a series, which collects the finished runs at once; a table's second scene "
+           "runs with a `RUNS_ROOT` of its own, which its command sets, and is collected with `scripts/study-chunk "
+           "TABLE SCENE --out results/studies/<table>_<scene>`). A line "
            "longer than the partition's time limit gets SIGTERM 10 min before it (`scripts/slurm-array`'s "
            "`--signal`), checkpoints and ends; the same command submitted again resumes it (and skips the finished "
            "lines).", "",
-           "| table | for | lines for the cluster (of the table's; left here) | core-hours | longest line (h) | "
+           "| table (scene) | for | lines for the cluster (of the table's; left here) | core-hours | longest line (h) | "
            "priced with | command |",
            "|---|---|---|---|---|---|---|"]
     for r in rows:
-        out.append(f"| `{r['table']}` | {r['purpose']} | {r['lines_for_cluster']} of {r['lines']}; {r['lines_left_here']} | {r['core_hours']:.0f} | "
+        out.append(f"| `{r['table']}` (`{r['scene']}`) | {r['purpose']} | {r['lines_for_cluster']} of {r['lines']}; {r['lines_left_here']} | {r['core_hours']:.0f} | "
                    f"{r['longest_line'] or '-'} ({r['longest_hours']:.1f}) | {r['priced_with']} | "
                    + (f"`{r['command']}`" if r["command"] else "none") + " |")
     return "\n".join(out) + "\n"

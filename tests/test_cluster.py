@@ -26,6 +26,26 @@ def test_seed2s_table_is_priced_with_the_size_series_coefficients_and_submits_ev
     assert row["longest_line"].startswith("rhombus_100kPa")  # four discs a clump, four times the steps of 1.6 MPa
 
 
+def test_the_paper_table_in_the_cell_is_an_entry_of_its_own_priced_by_its_own_runs_with_its_own_runs_root(tmp_path,
+                                                                                                          monkeypatch):
+    """seed2_paper in the periodic cell: its collected lines (results/studies/seed2_paper_periodic_biaxial) are
+    left out and price the rest; the walled entry's lines are the table's, whatever the cell collected; the
+    command runs the cell's scene below a RUNS_ROOT of its own."""
+    monkeypatch.setenv("RUNS_ROOT", str(tmp_path))
+    cell, walls = cluster.price("seed2_paper_periodic_biaxial"), cluster.price("seed2_paper")
+    assert cell["table"] == walls["table"] == "yade_cases/tables/seed2_paper.table"
+    path = records.REPO / cell["table"]
+    lines = chunks.launcher.table_lines(path)
+    done, todo, cost = chunks.status(path, records.STUDIES / "seed2_paper_periodic_biaxial", "periodic_biaxial")
+    assert len(done) >= 3 and cell["lines_for_cluster"] == len(todo) == len(lines) - len(done)
+    assert cell["priced_with"] == f"seed2_paper_periodic_biaxial's {len(done)} collected lines"
+    assert cell["core_hours"] == pytest.approx(sum(chunks.estimate_seconds(ln, cost) for ln in todo) / 3600, abs=0.05)
+    assert cell["command"] == ("RUNS_ROOT=$RUNS_ROOT/periodic_biaxial sbatch --array="
+                               + tables.line_ranges([ln["line"] for ln in todo])
+                               + " scripts/slurm-array yade_cases/tables/seed2_paper.table yade_cases/periodic_biaxial.py")
+    assert walls["command"].startswith("sbatch --array=") and "seed2_paper" in cluster.stems()
+
+
 def test_the_command_runs_only_the_lines_left(tmp_path):
     t = tmp_path / "s.table"
     t.write_text("# a comment\ndescription n\na 10\nb 20\nc 30\n")
@@ -38,7 +58,7 @@ def test_the_written_table_names_every_cluster_table(tmp_path, monkeypatch):
     monkeypatch.setenv("RUNS_ROOT", str(tmp_path / "runs"))
     assert cluster.main(["--out", str(tmp_path)]) == 0
     rows = json.loads((tmp_path / "cluster_jobs.json").read_text())["tables"]
-    assert [r["table"] for r in rows] == [f"yade_cases/tables/{s}.table" for s in cluster.CLUSTER]
+    assert [r["table"] for r in rows] == [f"yade_cases/tables/{cluster.table_of(s)}.table" for s in cluster.CLUSTER]
     md = (tmp_path / "cluster_jobs.md").read_text()
     assert all(f"`{r['command']}`" in md for r in rows if r["command"])
     prov = json.loads((tmp_path / "cluster_jobs_provenance.json").read_text())
