@@ -17,7 +17,7 @@ series, e.g. ``results/studies/size_2d/runs``; or the sizes of one scene spread 
 such as the periodic cell's 800 and 1600 in ``walls_vs_periodic`` and its 2000 in
 ``seed2_paper_periodic_biaxial``: runs of two scenes, or two runs of one name, are refused), per cell
 (shape x confining stress): ``size.csv`` (the
-per-size intervals and the steps), ``size.json`` (the verdicts and extrapolations), ``size.md``
+per-size intervals and the steps), ``size.json`` (per cell its scene, verdicts and extrapolations), ``size.md``
 and ``fig_size.png`` (each angle against N^(-1/d) with its interval and the fitted line). A
 critical angle counts only from runs that reached the critical state; the end window's angle (the
 mean over every run's last criterion window, never called critical) is reported beside the two,
@@ -345,8 +345,9 @@ def main(argv=None) -> int:
              for (shape, stress, inertial), res in results.items() for o in OUTPUTS for c in res[o]["cells"]]
     out = Path(a.out)
     records.write_csv(out / "size.csv", table)
-    records.write_json(out / "size.json", [{"shape": k[0], "confining_stress_pa": k[1], "inertial": k[2], **v}
-                                           for k, v in results.items()])
+    scene = str(loaded[0]["params"].get("scene", "")) if loaded else ""  # one scene (load_series)
+    records.write_json(out / "size.json", [{"shape": k[0], "confining_stress_pa": k[1], "inertial": k[2], "scene": scene,
+                                            **v} for k, v in results.items()])
     studies = " and ".join(Path(d).parent.name for d in a.runs_dir)
     records.write_text(out / "size.md", f"# Size convergence of {studies}\n\n"
                        "Per size the mean over the seeds; a step is the change of the mean to the next size with the "

@@ -187,7 +187,8 @@ def steps(full: bool) -> list[Step]:
     # each paper-scale cell's best committed evidence, after every study (studies/grid.py)
     out.append(Step("grid", [[sys.executable, "-m", "studies.grid", "--out", "results/studies"]],
                     [f"yade_cases/tables/{t}.table" for t in grid.GRID]
-                    + [f"results/studies/*/runs/*/{f}.json" for f in ("params", "summary")], [],
+                    + [f"results/studies/*/runs/*/{f}.json" for f in ("params", "summary")]
+                    + ["results/studies/*/scenes.json", "results/studies/*/size.json"], [],
                     [f"results/studies/grid{x}" for x in (".md", ".json", "_provenance.json")], 5, clean=False))
     out.append(Step("report", [[sys.executable, "-m", "analysis.report", "--out", "results/REPORT.md"]],
                     ["results/characterize_2d", "results/seed2_shapes", "results/clumps", "results/synthesis",

@@ -11,7 +11,8 @@ collected them there), per scene (the walls and the periodic cell are two rows),
 and one sample size (:func:`analysis.headline.cells`: the runs of two studies may be one sample
 loaded twice). The evidence kept is the largest sample size with at least :data:`MIN_SEEDS` seeds,
 else the largest there is; the row carries its size verdict from that study's ``size.json``
-(:func:`analysis.size.verdict`). A cell with no run is listed with the table lines that would run it.
+(:func:`analysis.size.verdict`), or from a series of the same scene over several studies with more
+sizes that holds the row's (:func:`size_verdict`). A cell with no run is listed with the table lines that would run it.
 
 Writes ``grid.md``, ``grid.json`` and ``grid_provenance.json`` (default ``results/studies/``); the
 report (:mod:`analysis.report`) shows the table first among the studies.
@@ -98,17 +99,25 @@ def critical_elsewhere(candidates: list[tuple[str, dict]], kept: tuple[str, dict
     return {"study": st, **{k: r[k] for k in ("particles", "runs", "critical_runs", "critical_mean", "critical_half_width")}}
 
 
-def size_verdict(study_dir: Path, cell: dict) -> str:
-    """The size verdict of a cell in a study's ``size.json`` (:func:`analysis.size.verdict` and its
-    extrapolation), ``""`` when the study has none for it."""
-    f = study_dir / "size.json"
-    if not f.is_file():
+def size_verdict(studies: Path, study: str, cell: dict, scene: str, particles: int) -> str:
+    """The size verdict of a row (:func:`analysis.size.verdict` and its extrapolation): from the
+    size series with the most sizes that holds the row's ``particles``, its study's own
+    ``size.json`` or a series of the same ``scene`` over several studies' runs (such as
+    ``size_2d_periodic``), which the verdict then names; ``""`` when none has the cell."""
+    found = []
+    for f in sorted(Path(studies).glob("*/size.json")):
+        own = f.parent.name == study
+        for c in json.loads(f.read_text()):
+            sizes = [int(x["particles"]) for x in c["peak_friction_deg"]["cells"]]
+            if (c["shape"] == cell["shape"] and math.isclose(c["confining_stress_pa"], cell["stress_pa"])
+                    and (cell["inertial"] is None or math.isclose(c.get("inertial", -1.0), cell["inertial"]))
+                    and (own or (c.get("scene") == scene and particles in sizes))):
+                found.append(((len(sizes), own), f.parent.name, c))
+    if not found:
         return ""
-    for c in json.loads(f.read_text()):
-        if (c["shape"] == cell["shape"] and math.isclose(c["confining_stress_pa"], cell["stress_pa"])
-                and (cell["inertial"] is None or math.isclose(c.get("inertial", -1.0), cell["inertial"]))):
-            return size.verdict(c) + (f"; {inf}" if (inf := size.at_infinity(c)) else "")
-    return ""
+    _, folder, c = max(found, key=lambda x: x[0])
+    text = size.verdict(c) + (f"; {inf}" if (inf := size.at_infinity(c)) else "")
+    return text if folder == study else f"{text} ([{folder}]({folder}/size.md))"
 
 
 def scene_verdicts(studies: Path = STUDIES) -> dict[tuple[str, float], dict]:
@@ -148,11 +157,12 @@ def grid(grid_tables: dict = GRID, tables_dir: Path = TABLES, studies: Path = ST
         that row writes it, ``""`` where they did not record it) and ``size`` (the verdict); every row
         has ``critical_from`` (:func:`scene_verdicts` of its shape and stress, None when undecided).
     inputs : list of pathlib.Path
-        The tables, every ``scenes.json``, and the ``params.json`` and ``summary.json`` of every run loaded.
+        The tables, every ``scenes.json`` and ``size.json``, and the ``params.json`` and ``summary.json`` of every run loaded.
     """
     found = {p.parent.name: p for p in sorted(Path(studies).glob("*/runs")) if p.is_dir()}
     loaded = {study: runs.load_each(folder)[0] for study, folder in found.items()}
     inputs = [Path(tables_dir) / f"{stem}.table" for stem in grid_tables] + sorted(Path(studies).glob("*/scenes.json"))
+    inputs += sorted(Path(studies).glob("*/size.json"))
     verdicts = scene_verdicts(studies)
     inputs += [found[s] / r["name"] / f for s, rs in loaded.items() for r in rs for f in ("params.json", "summary.json")]
     rows = []
@@ -169,7 +179,7 @@ def grid(grid_tables: dict = GRID, tables_dir: Path = TABLES, studies: Path = ST
                     study, row = b
                     rows.append({**head, "scene": scene, "study": study,
                                  **{k: v for k, v in row.items() if k not in ("shape", "confining_stress_pa", "inertial")},
-                                 "run_inertial": row["inertial"], "size": size_verdict(found[study].parent, cell),
+                                 "run_inertial": row["inertial"], "size": size_verdict(studies, study, cell, scene, int(row["particles"])),
                                  "critical_elsewhere": critical_elsewhere(candidates, b)})
             if len(rows) == before:
                 rows.append({**head, "scene": None, "study": None})

@@ -95,3 +95,24 @@ def test_each_cell_says_which_scene_gives_its_critical_values_where_a_comparison
     assert by[100.0, None]["critical_from"] is None and studies / "cell" / "scenes.json" in inputs
     text = grid.markdown(rows, {"paper": ("paper", ())})
     assert "| cell ([cell](cell/scenes.md), 800, 3 pairs) | 5-6 |" in text
+
+
+def test_a_row_takes_its_size_verdict_from_a_series_of_its_scene_over_several_studies(world):
+    """The periodic cell at 800 in one study and at 1600 in another: the 1600 row's own study has
+    one size, the series over both (analysis.size on both run folders) two, so the row names that
+    series. The walled row finds no series of its scene (the cell's is another scene's): no verdict."""
+    from analysis import size
+    tables, studies = world
+    for s in (1, 2, 3):
+        run(studies / "cell2" / "runs" / f"n1600_s{s}", n=1600, seed=s, scene="periodic_biaxial", peak=28.5 + s, critical=15.2)
+    assert size.main([str(studies / "cell2" / "runs"), "--out", str(studies / "cell2")]) == 0
+    assert size.main([str(studies / "cell" / "runs"), str(studies / "cell2" / "runs"),
+                      "--out", str(studies / "cell_series")]) == 0
+    rows, inputs = grid.grid({"paper": ("paper", ("biaxial", "periodic_biaxial"))}, tables, studies)
+    by = {(r["stress_kpa"], r["scene"]): r for r in rows}
+    cell = by[1600.0, "periodic_biaxial"]
+    assert (cell["study"], cell["particles"]) == ("cell2", "1600")
+    # steps of +0.5 on the peak (sd 1 over 3 seeds at each size): not converged; the link names the series
+    assert cell["size"] == "not converged ([cell_series](cell_series/size.md))"
+    assert by[1600.0, "biaxial"]["size"] == ""  # no size.json of the walls' series written
+    assert studies / "cell_series" / "size.json" in inputs
