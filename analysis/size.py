@@ -16,12 +16,11 @@ scatter: within 0.92-0.99 over 400 trials (``pytest tests/test_size.py -k three_
 series, e.g. ``results/studies/size_2d/runs``; or the sizes of one scene spread over several studies,
 such as the periodic cell's 800 and 1600 in ``walls_vs_periodic`` and its 2000 in
 ``seed2_paper_periodic_biaxial``: runs of two scenes, or two runs of one name, are refused), per cell
-(shape x confining stress): ``size.csv`` (the
-per-size intervals and the steps), ``size.json`` (per cell its scene, verdicts and extrapolations), ``size.md``
-and ``fig_size.png`` (each angle against N^(-1/d) with its interval and the fitted line). A
-critical angle counts only from runs that reached the critical state; the end window's angle (the
-mean over every run's last criterion window, never called critical) is reported beside the two,
-outside the verdict.
+(shape x confining stress): ``size.csv`` (the per-size intervals and the steps), ``size.json`` (per
+cell its scene, verdicts and extrapolations), ``size.md`` and ``fig_size.png`` (each angle against
+N^(-1/d) with its interval and the fitted line). A critical angle counts only from runs that
+reached the critical state; the end window's angle (the mean over every run's last criterion
+window, never called critical) is reported beside the two, outside the verdict.
 """
 from __future__ import annotations
 

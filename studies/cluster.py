@@ -29,6 +29,7 @@ from yade_cases import table as tables
 #: Where the tables are.
 TABLES = records.REPO / "yade_cases" / "tables"
 
+
 class Job(NamedTuple):
     """One entry of :data:`CLUSTER`: a table run in one scene."""
     scene: str
