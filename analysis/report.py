@@ -175,10 +175,11 @@ def headlines(results: Path) -> dict[str, list[str]]:
                                f"{c['critical_runs_a']}/{c['pairs']} {intervals.pm(c['critical_mean_a'], c['critical_half_width_a'])}, "
                                f"{b} {c['critical_runs_b']}/{c['pairs']} {intervals.pm(c['critical_mean_b'], c['critical_half_width_b'])}"
                                f" -> {c['verdict']}" for c in d["cells"])]
-    plan = results / "studies" / "seeds_plan.json"  # how many seeds the intervals need: analysis.seeds
-    if plan.is_file():
-        d = json.loads(plan.read_text())
-        out["studies"] += ["", f"Seeds for a 95 % half-width of +-{d['half_width_deg']:g} degrees (studies/seeds_plan.md: "
+    # how many seeds the intervals need (analysis.seeds): the walled series' plan, and a scene's own beside its series
+    for plan in [p for p in (results / "studies" / "seeds_plan.json",) if p.is_file()] + sorted(
+            (results / "studies").glob("*/seeds_plan.json")):
+        d, where = json.loads(plan.read_text()), plan.with_suffix(".md").relative_to(results)
+        out["studies"] += ["", f"Seeds for a 95 % half-width of +-{d['half_width_deg']:g} degrees ({where}: "
                            f"the scatter of {', '.join(f'`{s}`' for s in d['sources'])}, each pooled over its sizes as 1 / sqrt(N)):"] + [
             f"- {c['shape']} at {c['confining_stress_pa'] / 1e3:g} kPa, {r['particles']} particles, {size.LABELS[r['output']]}: "
             f"{r['seeds'] or 'more than 100'} seeds (sd {intervals.number(r['sd'])}; three seeds give "

@@ -136,7 +136,8 @@ def markdown(plans: dict, half_width: float, sources: list[str]) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m analysis.seeds", description=__doc__.splitlines()[0])
     ap.add_argument("runs_dirs", nargs="+", metavar="RUNS",
-                    help="a size series' run folders (e.g. results/studies/size_2d/runs); several series each pool alone")
+                    help="a size series' run folders (e.g. results/studies/size_2d/runs), or several folders of one "
+                         "scene joined by commas as one series (analysis.size.load_series); several series each pool alone")
     ap.add_argument("--at", type=int, action="append", required=True, metavar="N",
                     help="a target size in particles (repeat for several)")
     ap.add_argument("--half-width", type=float, default=1.0, metavar="DEG",
@@ -147,7 +148,11 @@ def main(argv=None) -> int:
         ap.error(f"--half-width {a.half_width}, --at {a.at}: give a positive angle and positive particle counts")
     groups, summaries = {}, []
     for folder in a.runs_dirs:
-        loaded, _ = runs.load_each(folder)
+        try:
+            loaded, _, where = size.load_series(folder.split(","))
+        except runs.RunError as err:
+            print(f"seeds: {err}", file=sys.stderr)
+            return 2
         series = size.rows_of(loaded)
         if not series:
             print(f"seeds: no finished run under {folder}: give a size series' run folders", file=sys.stderr)
@@ -156,9 +161,9 @@ def main(argv=None) -> int:
             print(f"seeds: {folder} holds cells {both} of an earlier series: give each cell's series once", file=sys.stderr)
             return 2
         groups.update(series)
-        summaries += [Path(folder) / r["name"] / "summary.json" for r in loaded]
+        summaries += [f / "summary.json" for f in where]
     plans = {key: plan(rows, a.at, a.half_width) for key, rows in sorted(groups.items())}
-    out, sources = Path(a.out), [records.portable_path(f) for f in a.runs_dirs]
+    out, sources = Path(a.out), [",".join(records.portable_path(f) for f in d.split(",")) for d in a.runs_dirs]
     records.write_json(out / "seeds_plan.json", {"half_width_deg": a.half_width, "sources": sources, "cells": [
         {"shape": k[0], "confining_stress_pa": k[1], "inertial": k[2], "plan": v} for k, v in plans.items()]})
     records.write_text(out / "seeds_plan.md", markdown(plans, a.half_width, sources))

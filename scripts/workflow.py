@@ -172,8 +172,11 @@ def steps(full: bool) -> list[Step]:
                  10, clean=False),
             # the periodic cell's size series over the studies that ran it: walls_vs_periodic's 800 and 1600, the
             # paper table's 2000 (analysis/size.py over both run folders)
+            # and the seeds its scatter asks for at the paper size (one series: the folders joined by a comma)
             Step("size_2d_periodic", [[sys.executable, "-m", "analysis.size", *CELL_SIZE_SERIES,
-                                       "--out", "results/studies/size_2d_periodic"]],
+                                       "--out", "results/studies/size_2d_periodic"],
+                                      [sys.executable, "-m", "analysis.seeds", ",".join(CELL_SIZE_SERIES), "--at", "2000",
+                                       "--half-width", "1", "--out", "results/studies/size_2d_periodic"]],
                  list(CELL_SIZE_SERIES), [], ["results/studies/size_2d_periodic"], 10, clean=False),
             Step("convergence", [["scripts/convergence-study"]], [LIB2D, OUTLINES],
                  [], ["results/numerics/error_vs_runtime.csv"],

@@ -117,6 +117,11 @@ def test_the_seeds_plan_names_the_seeds_each_cell_needs_and_skips_an_angle_witho
     assert ("- seed2_rhombus at 1600 kPa, 2000 particles, peak: 5 seeds (sd 0.76; three seeds give +-1.90)") in text
     assert "end window (not critical): more than 100 seeds (sd 30.00; three seeds give +-74.52)" in text
     assert "critical state: " not in text  # no run measured its scatter
+    cell = tmp_path / "studies" / "size_2d_periodic"  # a scene's own plan, beside its series
+    cell.mkdir()
+    (cell / "seeds_plan.json").write_text(json.dumps({**plan, "cells": [{**plan["cells"][0], "plan": rows[:1]}]}))
+    text = report.report(tmp_path)
+    assert "(studies/seeds_plan.md: " in text and "(studies/size_2d_periodic/seeds_plan.md: " in text
 
 
 def test_a_rate_series_shows_each_rates_bias_against_the_slowest_and_what_was_adopted(tmp_path):

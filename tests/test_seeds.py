@@ -66,3 +66,18 @@ def test_a_series_given_twice_is_refused_before_anything_is_written(tmp_path, ca
     runs = str(records.REPO / "results/studies/size_2d/runs")
     assert seeds.main([runs, runs, "--at", "2000", "--out", str(tmp_path)]) == 2
     assert "give each cell's series once" in capsys.readouterr().err and not any(tmp_path.iterdir())
+
+
+def test_folders_joined_by_commas_are_one_series_of_one_scene(tmp_path, capsys):
+    """The periodic cell's sizes over two studies pool as the one series analysis.size made of them
+    (size_2d_periodic/size.csv); a join of the walls' and the cell's folders is refused."""
+    joined = ",".join(str(records.REPO / f"results/studies/{s}/runs") for s in ("walls_vs_periodic",
+                                                                                 "seed2_paper_periodic_biaxial"))
+    assert seeds.main([joined, "--at", "2000", "--out", str(tmp_path / "cell")]) == 0
+    cells = {c["shape"]: c["plan"] for c in json.loads((tmp_path / "cell" / "seeds_plan.json").read_text())["cells"]}
+    peak = next(r for r in cells["seed2_circular"] if r["output"] == "peak_friction_deg")
+    dof, sd = _pooled_from_size_table("size_2d_periodic", "seed2_circular", "peak_friction_deg", 2000)
+    assert peak["dof"] == dof >= 8 and peak["sd"] == pytest.approx(sd, rel=1e-9)
+    mixed = ",".join(str(records.REPO / f"results/studies/{s}/runs") for s in ("size_2d", "walls_vs_periodic"))
+    assert seeds.main([mixed, "--at", "2000", "--out", str(tmp_path / "mixed")]) == 2
+    assert "one scene" in capsys.readouterr().err and not (tmp_path / "mixed").exists()
