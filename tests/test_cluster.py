@@ -15,13 +15,13 @@ def test_seed2s_table_is_priced_with_the_size_series_coefficients_and_submits_ev
     lines = chunks.launcher.table_lines(records.REPO / row["table"])
     size_2d = records.REPO / "yade_cases/tables/size_2d.table"
     _, _, cost = chunks.status(size_2d, chunks.results_folder(size_2d))
-    assert row["lines"] == len(lines) == 136  # 8 shapes x 5 pressures x 3 seeds, and seeds 4-5 at 1.6 MPa
-    assert row["lines_for_cluster"] == 136 - sum(chunks.collected(chunks.results_folder("seed2_paper"), ln) for ln in lines)
+    assert row["lines"] == len(lines) == 144  # 8 shapes x 5 pressures x 3 seeds, and seeds 4-6 at 1.6 MPa
+    assert row["lines_for_cluster"] == 144 - sum(chunks.collected(chunks.results_folder("seed2_paper"), ln) for ln in lines)
     assert row["core_hours"] == pytest.approx(sum(chunks.estimate_seconds(ln, cost) for ln in lines) / 3600, abs=0.05)
     # the walled 2D lines cost more than the cost study's default: the coefficient is above 1
     default = sum(chunks.estimate_seconds(ln, chunks.DEFAULT_COST) for ln in lines) / 3600
     assert row["core_hours"] > 1.2 * default and row["priced_with"].startswith("size_2d's")
-    assert row["command"] == ("sbatch --array=12-147 scripts/slurm-array yade_cases/tables/seed2_paper.table "
+    assert row["command"] == ("sbatch --array=12-155 scripts/slurm-array yade_cases/tables/seed2_paper.table "
                               "yade_cases/biaxial.py")
     assert row["longest_line"].startswith("rhombus_100kPa")  # four discs a clump, four times the steps of 1.6 MPa
 
