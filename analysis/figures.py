@@ -1,7 +1,7 @@
 """What the figure scripts (``analysis/fig_*.py``) share: loading a study, writing one figure with
 its data table, and the manifest that maps figure -> script -> inputs.
 
-Each script is run as ``python -m analysis.fig_NAME RUNS/TABLE --out DIR`` (``scripts/figures``
+Each script is run as ``python -m analysis.fig_NAME RUNS/SCENE/TABLE --out DIR`` (``scripts/figures``
 runs them all) and writes ``DIR/fig_NAME.png``, ``DIR/fig_NAME.csv`` (the numbers plotted) and
 its entry in ``DIR/manifest.json`` (script, inputs with their SHA-256, outputs). Scripts read
 run folders only (``history.csv``, ``summary.json``, ``analysis.csv``/``.json`` from

@@ -4,7 +4,7 @@ friction angles over the seeds, with their 95 % intervals (no YADE):
 ``python -m analysis.headline RUNS --out DIR``.
 
 ``RUNS`` is a folder of run folders (a study's collected runs, ``results/studies/<table>/runs``, or
-``$RUNS_ROOT/<table>``). A cell's critical angle is the mean over the runs that reached the
+``$RUNS_ROOT/<scene>/<table>``). A cell's critical angle is the mean over the runs that reached the
 critical state (:mod:`analysis.strength`); how many did is in the table, and a cell where fewer
 than two did has no critical interval. A difference between two cells is *resolved* only when the
 interval of the difference of their means (Welch) excludes zero (:func:`resolved`). Writes
@@ -99,7 +99,7 @@ def markdown(rows: list[dict]) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m analysis.headline", description=__doc__.splitlines()[0])
-    ap.add_argument("runs_dir", help="a folder of run folders (results/studies/<table>/runs or $RUNS_ROOT/<table>)")
+    ap.add_argument("runs_dir", help="a folder of run folders (results/studies/<table>/runs or $RUNS_ROOT/<scene>/<table>)")
     ap.add_argument("--out", required=True)
     a = ap.parse_args(argv)
     loaded, failures = runs.load_each(a.runs_dir)

@@ -94,7 +94,7 @@ def table(root: Path) -> list[dict]:
         cases = list(csv.DictReader(f))
     got = {}
     for c in cases:
-        folder = root / "cases" / c["description"]
+        folder = records.table_runs("cases", "biaxial", root) / c["description"]
         got[c["description"]] = outputs(folder) if (folder / "summary.json").is_file() else None
     rows = []
     for knob in dict.fromkeys(c["knob"] for c in cases):
@@ -371,7 +371,7 @@ def read_rows(path: Path) -> list[dict]:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m analysis.numerics", description=__doc__.splitlines()[0])
-    ap.add_argument("root", nargs="?", help="RUNS/convergence (holds cases.csv and cases/)")
+    ap.add_argument("root", nargs="?", help="RUNS/convergence (holds cases.csv and biaxial/cases/)")
     ap.add_argument("--rows", help="instead of run folders: an error_vs_runtime.csv (remakes recommended.json "
                                    "and the figure without the runs)")
     ap.add_argument("--cost", help="instead: draw fig_cost.png from a cost.json (scripts/cost-study) into --out")
@@ -390,7 +390,7 @@ def main(argv=None) -> int:
         root = Path(a.root)
         rows = table(root)
         records.write_csv(out / "error_vs_runtime.csv", rows)
-        inputs, params = [root / "cases.csv", *sorted((root / "cases").glob("*/summary.json"))], {"root": str(root)}
+        inputs, params = [root / "cases.csv", *sorted(records.table_runs("cases", "biaxial", root).glob("*/summary.json"))], {"root": str(root)}
     records.write_json(out / "recommended.json", recommended(rows))
     records.write_figure(out / "fig_error_vs_runtime.png", figure(rows), "analysis/numerics.py")
     # from the CSV alone, the runs' own provenance (provenance.json) stays; this says what was remade

@@ -16,7 +16,7 @@ the tolerance (0.5 degrees) for the peak and the critical angle; of those, the c
 loading time (sum of 1 / I over its runs).
 
 Two inputs: a ``--rate`` study folder of ``scripts/convergence-study`` (``cases.csv`` and
-``cases/*/``: 200 particles, :func:`read_cases`), or, with ``--runs``, collected study run folders
+``biaxial/cases/*/``: 200 particles, :func:`read_cases`), or, with ``--runs``, collected study run folders
 (``results/studies/<table>/runs``) whose lines differ only in their inertial number
 (``rate_2d.table`` beside ``size_2d.table``'s n = 1600 discs, :func:`cases_of`). A sample is then
 (shape, confining stress, particles, seed), and its runs must start from one prepared sample (the
@@ -148,12 +148,12 @@ def _case(run: dict, shape: str, seed: int, inertial: float) -> dict:
 
 
 def read_cases(root: Path) -> list[dict]:
-    """The finished cases of a ``--rate`` study folder (``cases.csv`` and ``cases/*/``)."""
+    """The finished cases of a ``--rate`` study folder (``cases.csv`` and ``biaxial/cases/*/``)."""
     with open(root / "cases.csv", newline="") as f:
         listed = list(csv.DictReader(f))
     out = []
     for c in listed:
-        folder = root / "cases" / c["description"]
+        folder = records.table_runs("cases", "biaxial", root) / c["description"]
         p = folder / "summary.json"
         s = json.loads(p.read_text()) if p.is_file() else {}
         if s.get("status") == "done":
@@ -238,7 +238,7 @@ def main(argv=None) -> int:
     else:
         root = Path(a.root)
         cases, source, params = read_cases(root), records.portable_path(root), {}
-        inputs = [root / "cases.csv", *sorted((root / "cases").glob("*/summary.json"))]
+        inputs = [root / "cases.csv", *sorted(records.table_runs("cases", "biaxial", root).glob("*/summary.json"))]
     if len({c["inertial"] for c in cases}) < 2:
         print(f"[rate] {source}: finished runs at fewer than two rates; nothing to compare", file=sys.stderr)
         return 1

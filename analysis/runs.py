@@ -1,4 +1,4 @@
-"""Read the run folders of a study table (``$RUNS_ROOT/<table>/<description>``) without YADE.
+"""Read the run folders of a study table (``$RUNS_ROOT/<scene>/<table>/<description>``) without YADE.
 
 A run folder holds ``params.json`` (which also says what the run is: :func:`describe`),
 ``history.csv`` (with the generic columns ``x``, ``stress_ratio``, ``eps_v``), ``summary.json``

@@ -319,7 +319,7 @@ def load_series(folders: list[str]) -> tuple[list[dict], list[dict], list[Path]]
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m analysis.size", description=__doc__.splitlines()[0])
     ap.add_argument("runs_dir", nargs="+", help="folders of run folders of one scene (results/studies/<table>/runs or "
-                                                "$RUNS_ROOT/<table>)")
+                                                "$RUNS_ROOT/<scene>/<table>)")
     ap.add_argument("--out", required=True)
     ap.add_argument("--peak-tolerance", type=float, default=TOLERANCE["peak_friction_deg"], metavar="DEG",
                     help=f"the peak angle's tolerance (default {TOLERANCE['peak_friction_deg']:g}; a direct-shear box "

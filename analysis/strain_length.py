@@ -115,7 +115,7 @@ def markdown(pairs: list[dict], summary: list[dict], cut: float) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m analysis.strain_length", description=__doc__.splitlines()[0])
-    ap.add_argument("runs_dir", help="a folder of run folders (results/studies/<table>/runs or $RUNS_ROOT/<table>)")
+    ap.add_argument("runs_dir", help="a folder of run folders (results/studies/<table>/runs or $RUNS_ROOT/<scene>/<table>)")
     ap.add_argument("--out", required=True)
     ap.add_argument("--cut", type=float, default=CUT, help=f"the shorter loading's end, in x (default {CUT:g})")
     a = ap.parse_args(argv)

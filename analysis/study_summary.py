@@ -1,4 +1,4 @@
-"""Summary table of one study table's runs: ``scripts/summarise-runs RUNS/TABLE --out DIR``.
+"""Summary table of one study table's runs: ``scripts/summarise-runs RUNS/SCENE/TABLE --out DIR``.
 
 Writes ``DIR/summary.csv`` and ``summary.md`` (status, peak and critical-state friction angles,
 the critical state's window or, when it was not reached, the end window's angle, the slopes the
@@ -135,7 +135,7 @@ def main(argv=None) -> int:
     """Exit status: 0 when every run folder was summarised, 1 when some failed (listed on stderr
     and in ``DIR/failures.csv``, the others summarised), 2 when none could be."""
     ap = argparse.ArgumentParser(prog="scripts/summarise-runs", description=__doc__.splitlines()[0])
-    ap.add_argument("table_dir", help="RUNS_ROOT/<table>")
+    ap.add_argument("table_dir", help="RUNS_ROOT/<scene>/<table>")
     ap.add_argument("--out", required=True)
     a = ap.parse_args(argv)
     out = Path(a.out)

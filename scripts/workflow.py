@@ -69,7 +69,7 @@ class Step:
     outputs: list[str]
     estimate: float
     clean: bool = True
-    watch: tuple[str, str] | None = None  # (a study's run folder, its table): progress lines count its finished runs
+    watch: tuple[str, str] | None = None  # (a study's table, its scene): progress lines count its finished runs
     env: dict = field(default_factory=dict)
 
 
@@ -77,10 +77,10 @@ def study(table: str, scene: str, inputs: list[str], estimate: float) -> list[St
     """A study's runs (one yade-batch table: steps ``<table>_runs``) and its analysis (the snapshots
     and the figures that declare the scene, then the summary with their micro-data:
     ``<table>_analysis``)."""
-    runs, out = f"{{runs}}/{table}", f"results/studies/{table}"
+    runs, out = f"{{runs}}/{Path(scene).stem}/{table}", f"results/studies/{table}"  # paths.table_runs
     tab = f"yade_cases/tables/{table}.table"
     return [Step(f"{table}_runs", [["scripts/batch", tab, f"yade_cases/{scene}"]], [tab, *inputs], [],
-                 [runs], estimate, watch=(runs, tab)),
+                 [runs], estimate, watch=(tab, scene)),
             Step(f"{table}_analysis", [["scripts/figures", runs, "--out", out, "--scene", Path(scene).stem],
                                       ["scripts/summarise-runs", runs, "--out", out]],  # after the snapshot analysis
                  [runs], [], [out], 15, clean=False)]
@@ -266,16 +266,18 @@ def _last_progress(log: Path) -> str:
     return lines[-1] if lines else ""
 
 
-def _watch(folder: Path, table: Path, stop: threading.Event, t0: float, every: float = 15.0):
-    """Every ``every`` s: runs done out of the table's, and the newest line of each running one."""
+def _watch(table: Path, scene: str, runs: Path, stop: threading.Event, t0: float, every: float = 15.0):
+    """Every ``every`` s: runs done out of the table's (in ``scene``, below the runs root ``runs``),
+    and the newest line of each running one's log."""
     total = len(launcher.table_lines(table))
+    folder, logs = paths.table_runs(table, scene, runs), paths.table_logs(table, scene, runs)
     while not stop.wait(every):
         dirs = sorted(d for d in folder.iterdir() if d.is_dir()) if folder.is_dir() else []
         done = [d for d in dirs if (d / "summary.json").is_file() and '"done"' in (d / "summary.json").read_text()]
         print(f"[reproduce] {folder.name}: {len(done)}/{total} runs done, {time.monotonic() - t0:.0f} s in this step",
               file=sys.stderr, flush=True)
         for d in dirs:
-            if d not in done and (line := _last_progress(folder.parent / "logs" / f"{d.name}.log")):
+            if d not in done and (line := _last_progress(logs / f"{d.name}.log")):
                 print(f"[reproduce]   {line}", file=sys.stderr, flush=True)
 
 
@@ -302,9 +304,8 @@ def run_step(step: Step, runs: Path, root: Path | None = None) -> None:
     procs = [(c, subprocess.Popen([w.replace("{runs}", str(runs)) for w in c], cwd=root, env=env)) for c in step.commands]
     stop, t0 = threading.Event(), time.monotonic()
     if step.watch:
-        folder, table = step.watch
-        threading.Thread(target=_watch, args=(Path(folder.replace("{runs}", str(runs))), root / table, stop, t0),
-                         daemon=True).start()
+        table, scene = step.watch
+        threading.Thread(target=_watch, args=(root / table, scene, runs, stop, t0), daemon=True).start()
     try:
         codes = [(c, p.wait()) for c, p in procs]
     finally:

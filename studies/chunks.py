@@ -5,7 +5,7 @@ A line of ``TABLE`` is *done* when ``results/studies/<table>/runs/<description>/
 collected outputs (``params.json``, ``summary.json``, ``provenance.json``, ``history.csv`` and the
 snapshot analysis ``analysis.json``/``analysis.csv``, with ``line.json`` naming the table line and
 the SHA-256 of its cells). Those are small and committed; the snapshots and YADE states stay in
-the run folder (``$RUNS_ROOT/<table>/<description>``, not committed). A line whose cells changed
+the run folder (``$RUNS_ROOT/<scene>/<table>/<description>``: :func:`shapes.records.table_runs`; not committed). A line whose cells changed
 since it was collected is not done (its old outputs are replaced when it is collected again).
 
 Each call runs the next *chunk*: the lines not yet done, in table order, as many as the cost
@@ -201,10 +201,11 @@ def left_fraction(run_folder: Path, line: dict) -> float:
     return min(1.0, max(0.0, loading_length(line, x) / whole)) if whole > 0 else 0.0
 
 
-def left_fractions(stem: str, lines: list[dict]) -> dict:
+def left_fractions(table, scene, lines: list[dict]) -> dict:
     """:func:`left_fraction` of each of a table's ``lines`` (description -> fraction), from their run
-    folders ``$RUNS_ROOT/<stem>/<description>``."""
-    return {ln["description"]: left_fraction(records.runs_root() / stem / ln["description"], ln) for ln in lines}
+    folders ``$RUNS_ROOT/<scene>/<table>/<description>`` (``table`` and ``scene`` a file or stem each)."""
+    runs = records.table_runs(table, scene)
+    return {ln["description"]: left_fraction(runs / ln["description"], ln) for ln in lines}
 
 
 def calibrate(done: list[tuple[dict, float]]) -> dict:
@@ -397,12 +398,12 @@ def results_folder(table, out=None) -> Path:
     return Path(out) if out else records.STUDIES / Path(table).stem
 
 
-def remaining(table, out, only) -> tuple[int, float]:
-    """(lines left, their loading left: the sum of :func:`left_fraction`) of a table's ``only``
-    lines; the ``--until-done`` loop goes on while either falls."""
+def remaining(table, scene, out, only) -> tuple[int, float]:
+    """(lines left, their loading left in ``scene``: the sum of :func:`left_fraction`) of a table's
+    ``only`` lines; the ``--until-done`` loop goes on while either falls."""
     table = Path(table).resolve()
     todo = matching(status(table, results_folder(table, out))[1], only)
-    return len(todo), round(sum(left_fractions(table.stem, todo).values()), 6)
+    return len(todo), round(sum(left_fractions(table, scene, todo).values()), 6)
 
 
 def deadline_seconds(text: str, now: float) -> float:
@@ -480,7 +481,7 @@ def main(argv=None) -> int:
                 one.append(x)
         if deadline is not None:
             one += ["--deadline", local_iso(deadline)]
-        while (before := remaining(a.table, a.out, a.only))[0] > 0:
+        while (before := remaining(a.table, a.scene, a.out, a.only))[0] > 0:
             if deadline is not None and deadline - time.time() < DEADLINE_MARGIN_SECONDS + MIN_CHUNK_SECONDS:
                 print(f"[chunk] the deadline {local_iso(deadline)} is less than "
                       f"{(DEADLINE_MARGIN_SECONDS + MIN_CHUNK_SECONDS) / 60:.0f} min away: the next call goes on",
@@ -489,7 +490,7 @@ def main(argv=None) -> int:
             code = main(one)
             if code == NOTHING_FITS:
                 return code
-            if remaining(a.table, a.out, a.only) >= before:  # nothing collected, no loading advanced: a failing
+            if remaining(a.table, a.scene, a.out, a.only) >= before:  # nothing collected, no loading advanced: a failing
                 return code or 1  # line (or a preparation longer than the wall limit) would loop for ever
         return 0
     table, scene = Path(a.table).resolve(), Path(a.scene).resolve()
@@ -517,7 +518,7 @@ def main(argv=None) -> int:
     except ValueError as err:  # a faulty table line, named by the reader, or a folder of another scene
         ap.error(str(err))
     todo, n_left = matching(todo, a.only), len(todo)
-    left = left_fractions(table.stem, todo)
+    left = left_fractions(table, scene, todo)
     rest = sum(estimate_seconds(ln, cost, left[ln["description"]]) for ln in todo) / a.cores / 3600
     spent = sum(wall_seconds(out / "runs" / ln["description"]) for ln in done) / 3600
     print(f"[chunk] {table.name}: {len(done)} of {len(done) + n_left} lines done ({spent:.1f} core-hours measured); "
@@ -542,7 +543,7 @@ def main(argv=None) -> int:
           flush=True)
     if a.dry_run:
         return 0
-    runs, t0 = records.runs_root() / table.stem, time.time()
+    runs, t0 = records.table_runs(table, scene), time.time()
     stopped = run_batch([str(records.REPO / "scripts" / "batch"), str(table), str(scene),
                          "--lines", ",".join(str(ln["line"]) for ln in chunk)],
                         {**os.environ, "JOBS": str(a.cores)}, stop_after * 3600)

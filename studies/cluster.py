@@ -39,8 +39,8 @@ class Job(NamedTuple):
     #: the lines it sends: "all" those left, or "long" ones only, those longer than one chunk
     which: str
     #: the table's stem when it is not the entry's name: a table's second scene, whose collected runs
-    #: are in ``results/studies/<stem>_<scene's stem>`` (:func:`studies.chunks.other_scenes`) and whose
-    #: run folders need a ``RUNS_ROOT`` of their own (both scenes name them ``<table>/<description>``)
+    #: are in ``results/studies/<stem>_<scene's stem>`` (:func:`studies.chunks.other_scenes`; its run
+    #: folders are apart anyway, ``$RUNS_ROOT/<scene>/<table>``: :func:`shapes.records.table_runs`)
     table: str | None = None
 
 
@@ -129,8 +129,7 @@ def price(stem: str, cluster: dict = CLUSTER, tables_dir: Path = TABLES, results
             "core_hours": round(sum(hours), 1),
             "longest_line": todo[longest]["description"] if todo else None,
             "longest_hours": round(hours[longest], 1) if todo else 0.0, "priced_with": source,
-            "command": command(path, scene, [ln["line"] for ln in todo], own_runs_root=table_of(stem, cluster) != stem)
-            if todo else None}
+            "command": command(path, scene, [ln["line"] for ln in todo]) if todo else None}
 
 
 def inputs(cluster: dict = CLUSTER, tables_dir: Path = TABLES, results_dir: Path | None = None) -> list[Path]:
@@ -142,13 +141,11 @@ def inputs(cluster: dict = CLUSTER, tables_dir: Path = TABLES, results_dir: Path
               for p in sorted((_results(name, results_dir) / "runs").glob(f"*/{f}")))]
 
 
-def command(path: Path, scene: str, lines: list[int], own_runs_root: bool = False) -> str:
+def command(path: Path, scene: str, lines: list[int]) -> str:
     """The sbatch command of a table's ``lines``, with the table's path from the repository's root
-    (the folder it is submitted from); for a table's second scene (``own_runs_root``) with a
-    ``RUNS_ROOT`` of its own below the shared one, ``$RUNS_ROOT/<scene's stem>``."""
+    (the folder it is submitted from)."""
     words = tables.sbatch_command(path, scene, lines)
-    text = " ".join(records.portable_path(w) if w == str(path) else w for w in words)
-    return f"RUNS_ROOT=$RUNS_ROOT/{Path(scene).stem} {text}" if own_runs_root else text
+    return " ".join(records.portable_path(w) if w == str(path) else w for w in words)
 
 
 def markdown(rows: list[dict]) -> str:
@@ -161,8 +158,8 @@ def markdown(rows: list[dict]) -> str:
            "longest line, and the SLURM command that runs them (`RUNS_ROOT` on the shared file system; then "
            "`scripts/reproduce --full --adopt <table>_runs` for a paper-scale table, or `scripts/study-chunk TABLE "
            "SCENE` with that `RUNS_ROOT` for a series, which collects the finished runs at once; a table's second scene "
-           "runs with a `RUNS_ROOT` of its own, which its command sets, and is collected with `scripts/study-chunk "
-           "TABLE SCENE --out results/studies/<table>_<scene>`). A line "
+           "is collected with `scripts/study-chunk TABLE SCENE --out results/studies/<table>_<scene>`; each scene's run "
+           "folders are `$RUNS_ROOT/<scene>/<table>/<description>`). A line "
            "longer than the partition's time limit gets SIGTERM 10 min before it (`scripts/slurm-array`'s "
            "`--signal`), checkpoints and ends; the same command submitted again resumes it (and skips the finished "
            "lines).", "",

@@ -10,7 +10,7 @@ and float128 builds; on the quick mode's smaller case, float128 being about ten 
 Every setting runs with two seeds (sample-to-sample scatter).
 
 The cases are lines of one generated yade-batch table (``$RUNS_ROOT/convergence[_quick]/cases.table``;
-run folders ``$RUNS_ROOT/convergence[_quick]/cases/<knob>__<setting>__s<seed>``) run by ``scripts/batch`` (double build) and by the launcher with the other builds; finished lines
+run folders ``$RUNS_ROOT/convergence[_quick]/biaxial/cases/<knob>__<setting>__s<seed>``) run by ``scripts/batch`` (double build) and by the launcher with the other builds; finished lines
 are skipped, so an interrupted study resumes. The errors and the figure are derived from the run
 folders by :mod:`analysis.numerics`.
 """

@@ -235,7 +235,7 @@ def test_until_done_runs_chunk_after_chunk_and_a_later_call_has_nothing_left(tmp
         asked.append(lines)
         for ln in chunks.launcher.table_lines(t):
             if ln["line"] in lines and fail is False:
-                f = runs_root / "s" / ln["description"]
+                f = runs_root / "scene" / "s" / ln["description"]
                 f.mkdir(parents=True, exist_ok=True)
                 (f / "summary.json").write_text(json.dumps({"status": "done"}))
                 (f / "params.json").write_text("{}")
@@ -259,7 +259,7 @@ def test_until_done_goes_on_after_a_stopped_chunk_that_advanced_and_ends_on_one_
     calls again until the line is collected; a stopped call whose loading did not advance (a
     preparation longer than the limit) ends the loop with the stopped status."""
     t, scene, runs_root, out = toy_study(tmp_path, monkeypatch, "description n strain sigma3\nlong 400 0.4 1.6e6\n")
-    folder, xs = runs_root / "s" / "long", [0.1, 0.3, 0.4]
+    folder, xs = runs_root / "scene" / "s" / "long", [0.1, 0.3, 0.4]
 
     def fake_batch(cmd, env, stop_after):
         folder.mkdir(parents=True, exist_ok=True)
@@ -317,7 +317,7 @@ def test_a_deadline_cuts_the_chunk_and_until_done_starts_none_after_it(tmp_path,
 
     def fake_batch(cmd, env, stop_after):  # a line that is never done: each call runs to its limit
         limits.append(stop_after)
-        folder = runs_root / "s" / "long"
+        folder = runs_root / "scene" / "s" / "long"
         folder.mkdir(parents=True, exist_ok=True)
         (folder / "history.csv").write_text(f"x,wall_seconds\n{0.1 * len(limits)},100\n")
         (folder / "params.json").write_text("{}")
@@ -354,3 +354,20 @@ def test_finish_starts_only_the_lines_expected_to_end_within_the_budget():
     assert [c["description"] for c in chunk] == ["a", "b"] and length == pytest.approx(1500)  # c: 1500 + 900 > 2000
     assert [c["description"] for c in chunks.plan(todo, 2000 / 3600, 2, cost)[0]] == ["long", "a"]  # without it
     assert chunks.plan(todo[:1], 2000 / 3600, 2, cost, finish=True) == ([], 0.0)
+
+
+def test_a_chunk_in_a_second_scene_never_collects_the_first_scenes_finished_run(tmp_path, monkeypatch):
+    """One table, two scenes: the walls' finished run of line 'a' is in their own folder, so the other
+    scene's chunk (whose batch here finishes nothing) neither collects it nor prices it as begun."""
+    t, scene, runs_root, out = toy_study(tmp_path, monkeypatch, "description n strain sigma3\na 400 0.4 1.6e6\n")
+    walls = records.table_runs(t, "biaxial", runs_root) / "a"
+    walls.mkdir(parents=True)
+    (walls / "summary.json").write_text(json.dumps({"status": "done"}))
+    (walls / "history.csv").write_text("x,wall_seconds\n0.2,50\n0.4,100\n")
+    (walls / "checkpoint.json").write_text(json.dumps({"state_file": "snap_001.yade", "n_rows": 2}))
+    line = chunks.launcher.table_lines(t)[0]
+    assert chunks.left_fractions(t, "biaxial", [line]) == {"a": 0.0}  # begun and finished, for the walls
+    assert chunks.left_fractions(t, scene, [line]) == {"a": 1.0}  # not begun, for this scene
+    monkeypatch.setattr(chunks, "run_batch", lambda cmd, env, stop_after: False)
+    assert chunks.main([str(t), str(scene), "--out", str(out), "--cores", "1"]) == 1
+    assert not chunks.collected(out, line) and not (out / "runs" / "a").exists()

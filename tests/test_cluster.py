@@ -26,11 +26,10 @@ def test_seed2s_table_is_priced_with_the_size_series_coefficients_and_submits_ev
     assert row["longest_line"].startswith("rhombus_100kPa")  # four discs a clump, four times the steps of 1.6 MPa
 
 
-def test_the_paper_table_in_the_cell_is_an_entry_of_its_own_priced_by_its_own_runs_with_its_own_runs_root(tmp_path,
-                                                                                                          monkeypatch):
+def test_the_paper_table_in_the_cell_is_an_entry_of_its_own_priced_by_its_own_runs(tmp_path, monkeypatch):
     """seed2_paper in the periodic cell: its collected lines (results/studies/seed2_paper_periodic_biaxial) are
     left out and price the rest; the walled entry's lines are the table's, whatever the cell collected; the
-    command runs the cell's scene below a RUNS_ROOT of its own."""
+    command runs the cell's scene (whose run folders are apart from the walls': test_records_paths)."""
     monkeypatch.setenv("RUNS_ROOT", str(tmp_path))
     cell, walls = cluster.price("seed2_paper_periodic_biaxial"), cluster.price("seed2_paper")
     assert cell["table"] == walls["table"] == "yade_cases/tables/seed2_paper.table"
@@ -40,7 +39,7 @@ def test_the_paper_table_in_the_cell_is_an_entry_of_its_own_priced_by_its_own_ru
     assert len(done) >= 3 and cell["lines_for_cluster"] == len(todo) == len(lines) - len(done)
     assert cell["priced_with"] == f"seed2_paper_periodic_biaxial's {len(done)} collected lines"
     assert cell["core_hours"] == pytest.approx(sum(chunks.estimate_seconds(ln, cost) for ln in todo) / 3600, abs=0.05)
-    assert cell["command"] == ("RUNS_ROOT=$RUNS_ROOT/periodic_biaxial sbatch --array="
+    assert cell["command"] == ("sbatch --array="
                                + tables.line_ranges([ln["line"] for ln in todo])
                                + " scripts/slurm-array yade_cases/tables/seed2_paper.table yade_cases/periodic_biaxial.py")
     assert walls["command"].startswith("sbatch --array=") and "seed2_paper" in cluster.stems()
@@ -97,12 +96,12 @@ def test_a_line_resumed_here_is_priced_whole_for_the_cluster_and_no_run_folder_i
     monkeypatch.setenv("RUNS_ROOT", str(tmp_path / "runs"))
     tables, entry = toy(tmp_path)
     before = cluster.price("toy", entry, tables, tmp_path / "results")
-    run = tmp_path / "runs" / "toy" / "big2"
+    run = tmp_path / "runs" / "biaxial" / "toy" / "big2"
     run.mkdir(parents=True)
     (run / "history.csv").write_text("x,wall_seconds\n0.1,5\n0.2,9\n")
     (run / "checkpoint.json").write_text(json.dumps({"state_file": "snap_001.yade", "n_rows": 2}))
     line = next(ln for ln in chunks.launcher.table_lines(tables / "toy.table") if ln["description"] == "big2")
-    assert chunks.left_fractions("toy", [line])["big2"] < 1  # here, the chunk would resume it
+    assert chunks.left_fractions("toy", "yade_cases/biaxial.py", [line])["big2"] < 1  # here, the chunk would resume it
     row = cluster.price("toy", entry, tables, tmp_path / "results")
     whole = [chunks.estimate_seconds(ln, chunks.DEFAULT_COST) / 3600 for ln in chunks.launcher.table_lines(
         tables / "toy.table") if ln["description"] in ("big1", "big2")]

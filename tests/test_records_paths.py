@@ -59,7 +59,8 @@ def test_a_run_file_is_named_by_its_committed_copy_only_when_the_bytes_agree(tmp
     from shapes.records import paths as record_paths
     monkeypatch.setenv("RUNS_ROOT", str(tmp_path / "runs"))
     committed = record_paths.STUDIES / "size_2d" / "runs" / "circular_1600kPa_n1600_seed1" / "summary.json"
-    run = tmp_path / "runs" / "size_2d" / "circular_1600kPa_n1600_seed1"
+    run = record_paths.table_runs("yade_cases/tables/size_2d.table", "yade_cases/biaxial.py") / "circular_1600kPa_n1600_seed1"
+    assert run == tmp_path / "runs" / "biaxial" / "size_2d" / "circular_1600kPa_n1600_seed1"
     run.mkdir(parents=True)
     (run / "summary.json").write_bytes(committed.read_bytes())
     assert record_paths.collected_copy(run / "summary.json") == committed
@@ -70,3 +71,19 @@ def test_a_run_file_is_named_by_its_committed_copy_only_when_the_bytes_agree(tmp
     (run / "snap_000.npz").write_bytes(b"x")  # never collected
     assert record_paths.collected_copy(run / "snap_000.npz") == (run / "snap_000.npz").resolve()
     assert record_paths.collected_copy(tmp_path / "elsewhere.csv") == (tmp_path / "elsewhere.csv").resolve()
+
+
+def test_a_table_run_in_its_second_scene_is_named_by_the_copy_in_that_scenes_study(tmp_path, monkeypatch):
+    """seed2_paper's lines in the periodic cell are collected in results/studies/seed2_paper_periodic_biaxial;
+    the same description between walls (another scene's folder) is not that copy."""
+    from shapes.records import paths as record_paths
+    monkeypatch.setenv("RUNS_ROOT", str(tmp_path / "runs"))
+    committed = record_paths.STUDIES / "seed2_paper_periodic_biaxial" / "runs" / "circular_1600kPa_seed1" / "summary.json"
+    cell = record_paths.table_runs("seed2_paper", "periodic_biaxial") / "circular_1600kPa_seed1"
+    walls = record_paths.table_runs("seed2_paper", "biaxial") / "circular_1600kPa_seed1"
+    for run in (cell, walls):
+        run.mkdir(parents=True)
+    (cell / "summary.json").write_bytes(committed.read_bytes())
+    (walls / "summary.json").write_text("{}")
+    assert cell != walls and record_paths.collected_copy(cell / "summary.json") == committed
+    assert record_paths.collected_copy(walls / "summary.json") == (walls / "summary.json").resolve()

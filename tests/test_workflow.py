@@ -198,3 +198,30 @@ def test_a_fresh_clone_reproduces_with_git_status_clean(tmp_path, monkeypatch):
     assert wf.main([]) == 0
     assert (tmp_path / "runs" / ".reproduce" / "stale" / "results" / "a.txt").read_text() == "x\n"
     assert git("status", "--porcelain", "--ignored=no").stdout == ""
+
+
+def test_a_study_steps_progress_counts_its_scenes_runs_and_shows_the_running_ones_log(tmp_path, capsys):
+    """The watch of a ``<table>_runs`` step reads the run folders and the logs where scripts/batch
+    puts them for that scene (shapes/records/paths.py): one run done of two, the other's last
+    progress line; a run of the same table in another scene is not counted."""
+    import json
+    import threading
+    from shapes.records import paths
+    table = tmp_path / "toy.table"
+    table.write_text("description n\na 400\nb 400\n")
+    runs = tmp_path / "runs"
+    done, running = (paths.table_runs(table, "biaxial.py", runs) / d for d in ("a", "b"))
+    other = paths.table_runs(table, "periodic_biaxial", runs) / "b"
+    for f in (done, running, other):
+        f.mkdir(parents=True)
+    for f in (done, other):
+        (f / "summary.json").write_text(json.dumps({"status": "done"}))
+    logs = paths.table_logs(table, "biaxial", runs)
+    logs.mkdir(parents=True)
+    (logs / "b.log").write_text("noise\n[biaxial b] loading: strain 0.10/0.4, stress ratio 0.5, ETA 60 s\n")
+    stop = threading.Event()
+    threading.Timer(0.3, stop.set).start()
+    wf._watch(table, "biaxial.py", runs, stop, 0.0, every=0.1)
+    err = capsys.readouterr().err
+    assert "toy: 1/2 runs done" in err and "[reproduce]   [biaxial b] loading: strain 0.10/0.4" in err
+    assert "2/2" not in err

@@ -2,7 +2,7 @@
 
 Run: ``yade -n -x -j1 yade_cases/biaxial.py [RUN_DIR]`` with the parameters below at their
 defaults or from a table line (``YADE_BATCH=table:LINE``; the run folder is then
-``$RUNS_ROOT/<table>/<description>``); the protocol is :class:`yade_cases.scene.Scene`'s. Methods:
+``$RUNS_ROOT/biaxial/<table>/<description>``); the protocol is :class:`yade_cases.scene.Scene`'s. Methods:
 ``docs/methods.md#94-drained-biaxial-compression``.
 
 Geometry: a box of height:width 2:1 (axial axis y; in 3D also depth = width), rigid frictionless

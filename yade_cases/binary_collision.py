@@ -24,7 +24,7 @@ params = parameters.read("binary_collision", {"young": Param(1e8, float, "E (Pa)
                                              "radius": Param(1e-3, float, "sphere radius (m)", 0.0, None, True),
                                              "speed": Param(0.1, float, "approach speed (m/s)", 0.0, None, True)})
 young, radius, speed = params["young"], params["radius"], params["speed"]
-out = sys.argv[1] if len(sys.argv) > 1 else runfolder.run_dir(params) / "result.json"
+out = sys.argv[1] if len(sys.argv) > 1 else runfolder.run_dir(params, "binary_collision") / "result.json"
 density = 2650.0
 
 O.reset()

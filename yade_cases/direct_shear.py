@@ -2,7 +2,7 @@
 
 Run: ``yade -n -x -j1 yade_cases/direct_shear.py [RUN_DIR]`` with the parameters below at their
 defaults or from a table line (``YADE_BATCH=table:LINE``; run folder
-``$RUNS_ROOT/<table>/<description>``); the protocol is :class:`yade_cases.scene.Scene`'s. Methods:
+``$RUNS_ROOT/direct_shear/<table>/<description>``); the protocol is :class:`yade_cases.scene.Scene`'s. Methods:
 ``docs/methods.md#95-direct-shear``.
 
 Geometry: a box L x L (``length`` d50) filled to a height of about ``height`` d50 at a solid

@@ -68,10 +68,11 @@ EXIT = {"done": 0, "bad_parameter": 2, "stopped": 3, "refused": 4, "locked": 5, 
 STATE = ".yade"
 
 
-def run_dir(params: dict) -> Path:
-    """The run folder: the runs root (:func:`shapes.records.runs_root`: ``$RUNS_ROOT``, default
-    ``runs/`` of the repository) / table stem / description."""
-    return records.runs_root() / params["table"] / params["description"]
+def run_dir(params: dict, scene: str) -> Path:
+    """The run folder of a table line in a scene (its name, e.g. ``biaxial``): the runs root
+    (``$RUNS_ROOT``, default ``runs/`` of the repository) / scene / table stem / description
+    (:func:`shapes.records.table_runs`)."""
+    return records.table_runs(params["table"], scene) / params["description"]
 
 
 def save_state(path) -> Path:

@@ -212,7 +212,7 @@ class Scene:
         self.prep_safety = P["prep_safety"] if P["prep_safety"] > 0 else P["safety"]
         self.prep_damping = P["prep_damping"] if P["prep_damping"] >= 0 else P["damping"]
         self.stress = params.confining_stress(P)
-        out = Path(sys.argv[1]) if len(sys.argv) > 1 else runfolder.run_dir(P)
+        out = Path(sys.argv[1]) if len(sys.argv) > 1 else runfolder.run_dir(P, self.name)
         self.run = runfolder.Run(self.name, P, out, params.record(self.name, self.kind, P))
         import __main__
         __main__.SCENE = self  # the PyRunners call SCENE.tick() / SCENE.prep_tick()

@@ -4,7 +4,8 @@ One home for each root, so every stage and script agrees:
 
 - :data:`REPO` -- the repository's root (the folder holding ``shapes/``);
 - :func:`runs_root` -- the run folders, ``$RUNS_ROOT`` or else ``runs/`` in the repository
-  (local bulk, never committed);
+  (local bulk, never committed); :func:`table_runs` -- those of one table in one scene,
+  ``<runs root>/<scene>/<table>/<description>``;
 - :func:`samples_root` -- compacted samples shared between tables, ``$SAMPLES_ROOT`` or else
   ``samples/`` under the runs root;
 - :data:`RESULTS` -- the committed results, ``results/`` in the repository.
@@ -18,7 +19,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-__all__ = ["REPO", "RESULTS", "STUDIES", "runs_root", "samples_root", "collected_copy", "portable", "portable_path",
+__all__ = ["REPO", "RESULTS", "STUDIES", "runs_root", "table_runs", "table_logs", "samples_root", "collected_copy", "portable", "portable_path",
            "outside_of"]
 
 #: The repository's root.
@@ -41,19 +42,53 @@ def runs_root() -> Path:
     return Path(os.environ.get("RUNS_ROOT") or REPO / "runs").resolve()
 
 
+def table_runs(table: str | Path, scene: str | Path, root: str | Path | None = None) -> Path:
+    """The folder holding a table's run folders in one scene, ``<root>/<scene>/<table>``; each run
+    folder in it is named by its line's description.
+
+    The scene is part of the path because a table's lines run in more than one scene (seed 2's
+    paper table between walls and in the periodic cell): each scene's runs, checkpoints and logs
+    stay apart, and a finished run of one is never resumed, or collected, as the other's.
+
+    Parameters
+    ----------
+    table : str or pathlib.Path
+        The table's file or stem (``yade_cases/tables/seed2_paper.table`` or ``seed2_paper``).
+    scene : str or pathlib.Path
+        The scene's file or name (``yade_cases/periodic_biaxial.py`` or ``periodic_biaxial``).
+    root : str or pathlib.Path, optional
+        The runs root; default :func:`runs_root`.
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    return (Path(root) if root is not None else runs_root()) / Path(scene).stem / Path(table).stem
+
+
+def table_logs(table: str | Path, scene: str | Path, root: str | Path | None = None) -> Path:
+    """The folder of a table's run logs in one scene, ``<root>/logs/<scene>/<table>``, where
+    ``scripts/batch`` writes ``<description>.log`` (same arguments as :func:`table_runs`)."""
+    return (Path(root) if root is not None else runs_root()) / "logs" / Path(scene).stem / Path(table).stem
+
+
 def collected_copy(path: str | Path) -> Path:
-    """The committed copy of a run folder's file, ``results/studies/<table>/runs/<run>/<file>``
-    for ``$RUNS_ROOT/<table>/<run>/<file>``, where it exists with the same bytes; else ``path``.
-    A record names a committed file where it can: a reader has it, and not the machine's run
-    folders."""
+    """The committed copy of a run folder's file, ``results/studies/<study>/runs/<run>/<file>``
+    for ``$RUNS_ROOT/<scene>/<table>/<run>/<file>`` (:func:`table_runs`), where it exists with the
+    same bytes; else ``path``. The study is the table's stem, or ``<table>_<scene>`` for a table
+    run in a second scene (studies/cluster.py). A record names a committed file where it can: a
+    reader has it, and not the machine's run folders."""
     path = Path(path).resolve()
     try:
-        table, run, *rest = path.relative_to(runs_root()).parts
+        scene, table, run, *rest = path.relative_to(runs_root()).parts
     except ValueError:
         return path
-    copy = STUDIES / table / "runs" / run / Path(*rest) if rest else None
-    if copy is not None and copy.is_file() and path.is_file() and copy.read_bytes() == path.read_bytes():
-        return copy
+    if not rest or not path.is_file():
+        return path
+    for study in (table, f"{table}_{scene}"):
+        copy = STUDIES / study / "runs" / run / Path(*rest)
+        if copy.is_file() and copy.read_bytes() == path.read_bytes():
+            return copy
     return path
 
 

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from analysis import snapshot, stress
+from shapes import records
 from conftest import REPO
 from yade_cases import launcher
 
@@ -33,7 +34,7 @@ def biaxial(runs, samples, name, table=TABLE, line=None, extra_env=None):
     env = {"RUNS_ROOT": str(runs), "SAMPLES_ROOT": str(samples), "YADE_BATCH": f"{table}:{line or LINES[name]}",
            **(extra_env or {})}
     res = launcher.run(REPO / "yade_cases" / "biaxial.py", threads=1, timeout=900, cwd=runs, env=env)
-    return res, runs / table.stem / name
+    return res, records.table_runs(table, "biaxial", runs) / name
 
 
 def rows(run):
@@ -297,10 +298,10 @@ def test_a_finished_run_goes_on_to_a_longer_strain_and_another_change_is_refused
     they were; the provenance names what it was extended from. A finished run whose line changed
     otherwise (the friction) is refused, and left as it was."""
     cells = dict(zip(TABLE.read_text().splitlines()[1].split(), TABLE.read_text().splitlines()[LINES["tiny"] - 1].split()))
-    table = tmp_path / TABLE.name  # the run folder is RUNS_ROOT/<table stem>/<description>: the discs' own
+    table = tmp_path / TABLE.name  # the run folder is RUNS_ROOT/biaxial/<table stem>/<description>: the discs' own
     longer = {**cells, "strain": "0.03", "snapshots": "6"}
     table.write_text(" ".join(longer) + "\n" + " ".join(longer.values()) + "\n")
-    run = tmp_path / TABLE.stem / "tiny"
+    run = records.table_runs(TABLE, "biaxial", tmp_path) / "tiny"
     shutil.copytree(discs, run)
     before = rows(run)
     res, _ = biaxial(tmp_path, samples, "tiny", table=table, line=2)

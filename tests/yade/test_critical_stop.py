@@ -31,7 +31,7 @@ def test_the_run_stops_exactly_when_the_criterion_first_holds(tmp_path, stop, ra
     res = launcher.run(REPO / "yade_cases" / "biaxial.py", threads=1, timeout=900, cwd=tmp_path,
                        env={"RUNS_ROOT": str(tmp_path / "runs"), "YADE_BATCH": f"{table}:2"})
     assert res.returncode == 0, res.stdout[-2000:]
-    run = runs.load(tmp_path / "runs" / "crit" / "crit")
+    run = runs.load(tmp_path / "runs" / "biaxial" / "crit" / "crit")
     h, s = run["history"], run["summary"]
     # the rows at which the scene checked (every guard_every-th row from the first, x >= critical_from)
     checks = [n for n in range(len(h["x"])) if n % 5 == 0 and 0.1 <= h["x"][n] < 0.4]
@@ -42,8 +42,8 @@ def test_the_run_stops_exactly_when_the_criterion_first_holds(tmp_path, stop, ra
         assert stop == 0 or first is not None  # loose enough to hold: the stop branch is exercised
     if stop and first is not None:  # stopped at the first check where it held, with a last snapshot
         assert len(h["x"]) == first + 1 and s["x_end"] < 0.4 and s["critical_reached"]
-        snaps = sorted((tmp_path / "runs" / "crit" / "crit").glob("snap_*.npz"))
-        assert json.loads((tmp_path / "runs" / "crit" / "crit" / "checkpoint.json").read_text())["state_file"] == \
+        snaps = sorted((tmp_path / "runs" / "biaxial" / "crit" / "crit").glob("snap_*.npz"))
+        assert json.loads((tmp_path / "runs" / "biaxial" / "crit" / "crit" / "checkpoint.json").read_text())["state_file"] == \
             snaps[-1].name.replace(".npz", ".yade")
     else:  # never held (or not asked to stop): loaded to the target
         assert s["x_end"] == pytest.approx(0.4, abs=0.005)

@@ -20,7 +20,7 @@ def test_tiny_direct_shear_of_spheres(tmp_path):
            "YADE_BATCH": f"{REPO}/yade_cases/tables/direct_shear_tiny.table:3"}
     res = launcher.run(REPO / "yade_cases" / "direct_shear.py", threads=1, timeout=900, cwd=tmp_path, env=env)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
-    run = tmp_path / "direct_shear_tiny" / "tiny"
+    run = tmp_path / "direct_shear" / "direct_shear_tiny" / "tiny"
     s = json.loads((run / "summary.json").read_text())
     assert s["status"] == "done"
     assert 20 < s["peak_friction_deg"] < 50  # dense frictional spheres (mu = 0.5) in a 6 d50 box
@@ -67,8 +67,8 @@ def test_one_table_line_runs_the_same_under_yade_batch_yade_batch_env_and_slurm(
         if cmd:
             res = subprocess.run(cmd, cwd=root, env=env, capture_output=True, text=True, timeout=900)
         assert res.returncode == 0, (how, res.stdout[-2000:], res.stderr[-2000:])
-        results[how] = json.loads((root / "direct_shear_tiny" / "tiny" / "summary.json").read_text())
+        results[how] = json.loads((root / "direct_shear" / "direct_shear_tiny" / "tiny" / "summary.json").read_text())
     assert results["yade-batch"]["status"] == "done"
-    assert (tmp_path / "yade-batch" / "logs" / "direct_shear_tiny" / "tiny.log").is_file()  # a log folder per table
+    assert (tmp_path / "yade-batch" / "logs" / "direct_shear" / "direct_shear_tiny" / "tiny.log").is_file()  # a log folder per scene and table
     for k in ("peak_friction_deg", "end_friction_deg", "dilation_deg", "porosity0"):
         assert results["yade-batch"][k] == results["env"][k] == results["slurm"][k]

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from analysis import snapshot, stress
+from shapes import records
 from conftest import REPO
 from yade_cases import launcher
 
@@ -28,7 +29,7 @@ SCENE = REPO / "yade_cases" / "periodic_biaxial.py"
 def periodic(runs, samples, name=None, table=TABLE, line=None):
     env = {"RUNS_ROOT": str(runs), "SAMPLES_ROOT": str(samples), "YADE_BATCH": f"{table}:{line or LINES[name]}"}
     res = launcher.run(SCENE, threads=1, timeout=900, cwd=runs, env=env)
-    return res, runs / table.stem / (name or "case")
+    return res, records.table_runs(table, "periodic_biaxial", runs) / (name or "case")
 
 
 def rows(run):

@@ -55,7 +55,7 @@ def start(tmp_path, row: str):
            "YADE_BATCH": f"{table}:2", "PYTHONPATH": str(REPO)}
     cmd = launcher.yade_command(REPO / "yade_cases" / "biaxial.py")
     proc = subprocess.Popen(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    return proc, cmd, env, tmp_path / "runs" / "case" / row.split()[0]
+    return proc, cmd, env, tmp_path / "runs" / "biaxial" / "case" / row.split()[0]
 
 
 def test_ctrl_c_stops_at_a_checkpoint_a_rerun_resumes_and_a_second_process_is_refused(tmp_path):

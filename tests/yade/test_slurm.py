@@ -37,12 +37,12 @@ def test_a_table_line_under_sbatch_equals_the_line_run_by_hand(slurm, tmp_path):
                          cwd=REPO, env=env, capture_output=True, text=True, timeout=900)
     log = (tmp_path / f"task-{line}.log").read_text() if (tmp_path / f"task-{line}.log").exists() else ""
     assert sub.returncode == 0, f"sbatch: {sub.stdout}{sub.stderr}\ntask log:\n{log[-3000:]}"
-    by_slurm = json.loads((tmp_path / "slurm" / "biaxial_tiny" / "tiny" / "summary.json").read_text())
+    by_slurm = json.loads((tmp_path / "slurm" / "biaxial" / "biaxial_tiny" / "tiny" / "summary.json").read_text())
     res = launcher.run(REPO / "yade_cases" / "biaxial.py", cwd=tmp_path, timeout=900,
                        env={"RUNS_ROOT": str(tmp_path / "hand"), "SAMPLES_ROOT": str(tmp_path / "samples"),
                             "YADE_BATCH": f"{REPO / TABLE}:{line}"})
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
-    by_hand = json.loads((tmp_path / "hand" / "biaxial_tiny" / "tiny" / "summary.json").read_text())
+    by_hand = json.loads((tmp_path / "hand" / "biaxial" / "biaxial_tiny" / "tiny" / "summary.json").read_text())
     assert by_slurm["status"] == "done" and by_slurm["sample_cache"] == "miss" and by_hand["sample_cache"] == "hit"
     assert {k: v for k, v in by_slurm.items() if k != "sample_cache"} == \
         {k: v for k, v in by_hand.items() if k != "sample_cache"}
@@ -86,7 +86,7 @@ def test_a_task_stopped_before_its_time_limit_checkpoints_and_the_same_command_r
             break
         time.sleep(0.5)
     assert not queued, f"job {job} still queued 2 min after SIGTERM: {queued}"
-    run = tmp_path / "runs" / "long" / "long"
+    run = tmp_path / "runs" / "biaxial" / "long" / "long"
     first = json.loads((run / "summary.json").read_text())
     assert first["status"].startswith("interrupted by SIGTERM"), first["status"]
     assert (run / "checkpoint.json").is_file()

@@ -50,7 +50,7 @@ def test_a_table_line_runs_the_same_under_yade_batch_the_environment_and_the_slu
             env["SLURM_ARRAY_TASK_ID"] = "3"
         res = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=tmp_path, timeout=120)
         assert res.returncode == 0, f"{how}: {res.stdout[-2000:]}{res.stderr[-2000:]}"
-        results[how] = json.loads((root / "binary_collision" / "stiff" / "result.json").read_text())
+        results[how] = json.loads((root / "binary_collision" / "binary_collision" / "stiff" / "result.json").read_text())
     assert results["yade-batch"]["young"] == 1e9
     assert results["yade-batch"]["final_positions"] == results["environment"]["final_positions"] \
         == results["slurm"]["final_positions"]
