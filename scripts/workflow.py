@@ -73,16 +73,18 @@ class Step:
     env: dict = field(default_factory=dict)
 
 
-def study(table: str, scene: str, inputs: list[str], estimate: float) -> list[Step]:
-    """A study's runs (one yade-batch table: steps ``<table>_runs``) and its analysis (the snapshots
-    and the figures that declare the scene, then the summary with their micro-data:
-    ``<table>_analysis``)."""
-    runs, out = f"{{runs}}/{Path(scene).stem}/{table}", f"results/studies/{table}"  # paths.table_runs
+def study(table: str, scene: str, inputs: list[str], estimate: float, name: str | None = None) -> list[Step]:
+    """A study's runs (one yade-batch table in one scene: steps ``<name>_runs``) and its analysis (the
+    snapshots and the figures that declare the scene, then the summary with their micro-data:
+    ``<name>_analysis``, into ``results/studies/<name>``). ``name`` is the table's stem, or
+    ``<table>_<scene>`` for a table run in a second scene (studies/cluster.py's entries)."""
+    name = name or table
+    runs, out = f"{{runs}}/{Path(scene).stem}/{table}", f"results/studies/{name}"  # paths.table_runs
     tab = f"yade_cases/tables/{table}.table"
-    return [Step(f"{table}_runs", [["scripts/batch", tab, f"yade_cases/{scene}"]], [tab, *inputs], [],
+    return [Step(f"{name}_runs", [["scripts/batch", tab, f"yade_cases/{scene}"]], [tab, *inputs], [],
                  [runs], estimate, watch=(tab, scene)),
-            Step(f"{table}_analysis", [["scripts/figures", runs, "--out", out, "--scene", Path(scene).stem],
-                                      ["scripts/summarise-runs", runs, "--out", out]],  # after the snapshot analysis
+            Step(f"{name}_analysis", [["scripts/figures", runs, "--out", out, "--scene", Path(scene).stem],
+                                     ["scripts/summarise-runs", runs, "--out", out]],  # after the snapshot analysis
                  [runs], [], [out], 15, clean=False)]
 
 
@@ -127,6 +129,8 @@ def steps(full: bool) -> list[Step]:
             # the paper-scale studies at the converged settings (issue 13): cluster jobs (README's prices)
             # (hours on 2 cores: results/studies/cluster_jobs.md's core-hours / 2)
             *study("seed2_paper", "biaxial.py", [LIB2D], 200 * 3600),
+            # the same lines in the periodic cell, where the critical-state values come from (analysis/scenes.py)
+            *study("seed2_paper", "periodic_biaxial.py", [LIB2D], 280 * 3600, name="seed2_paper_periodic_biaxial"),
             *study("seed1_direct_shear", "direct_shear.py",
                    [SEA, "results/clumps/library_3d/river/*.npz"], 1275 * 3600),
             # the converged-results series run in chunks whose outputs are committed (studies/chunks.py): a

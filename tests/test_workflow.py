@@ -225,3 +225,17 @@ def test_a_study_steps_progress_counts_its_scenes_runs_and_shows_the_running_one
     err = capsys.readouterr().err
     assert "toy: 1/2 runs done" in err and "[reproduce]   [biaxial b] loading: strain 0.10/0.4" in err
     assert "2/2" not in err
+
+
+def test_a_table_in_its_second_scene_is_a_study_of_its_own_with_its_scenes_run_folders():
+    """seed2_paper between walls and in the periodic cell: two pairs of steps, each scene's run folders
+    (shapes/records/paths.py) and results folder, neither step's outputs the other's."""
+    by_name = {s.name: s for s in wf.steps(True)}
+    walls, cell = by_name["seed2_paper_runs"], by_name["seed2_paper_periodic_biaxial_runs"]
+    assert walls.outputs == ["{runs}/biaxial/seed2_paper"] and cell.outputs == ["{runs}/periodic_biaxial/seed2_paper"]
+    assert cell.commands == [["scripts/batch", "yade_cases/tables/seed2_paper.table", "yade_cases/periodic_biaxial.py"]]
+    analysis = by_name["seed2_paper_periodic_biaxial_analysis"]
+    assert analysis.outputs == ["results/studies/seed2_paper_periodic_biaxial"]
+    assert ["scripts/summarise-runs", "{runs}/periodic_biaxial/seed2_paper", "--out",
+            "results/studies/seed2_paper_periodic_biaxial"] in analysis.commands
+    assert by_name["seed2_paper_analysis"].outputs == ["results/studies/seed2_paper"]
