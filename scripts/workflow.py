@@ -130,7 +130,7 @@ def steps(full: bool) -> list[Step]:
             # (hours on 2 cores: results/studies/cluster_jobs.md's core-hours / 2)
             *study("seed2_paper", "biaxial.py", [LIB2D], 200 * 3600),
             # the same lines in the periodic cell, where the critical-state values come from (analysis/scenes.py)
-            *study("seed2_paper", "periodic_biaxial.py", [LIB2D], 280 * 3600, name="seed2_paper_periodic_biaxial"),
+            *study("seed2_paper", "periodic_biaxial.py", [LIB2D], 165 * 3600, name="seed2_paper_periodic_biaxial"),
             *study("seed1_direct_shear", "direct_shear.py",
                    [SEA, "results/clumps/library_3d/river/*.npz"], 1275 * 3600),
             # the converged-results series run in chunks whose outputs are committed (studies/chunks.py): a
