@@ -69,7 +69,7 @@ def table_runs(table: str | Path, scene: str | Path, root: str | Path | None = N
 def table_logs(table: str | Path, scene: str | Path, root: str | Path | None = None) -> Path:
     """The folder of a table's run logs in one scene, ``<root>/logs/<scene>/<table>``, where
     ``scripts/batch`` writes ``<description>.log`` (same arguments as :func:`table_runs`)."""
-    return (Path(root) if root is not None else runs_root()) / "logs" / Path(scene).stem / Path(table).stem
+    return table_runs(table, scene, (Path(root) if root is not None else runs_root()) / "logs")
 
 
 def collected_copy(path: str | Path) -> Path:
