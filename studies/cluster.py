@@ -6,8 +6,10 @@ those estimated longer than one chunk (:data:`studies.chunks.CHUNK_HOURS` on one
 finish here only over several chunks, where their run folders outlive the session). Their cost in core-hours,
 each line whole (a cluster starts it afresh: this machine's checkpoints are not on its file system), by
 :func:`studies.chunks.estimate_seconds` with the coefficients of the table's own collected
-lines, or, while it has none, of its calibration table's (the walled 2D size series for seed 2's
-table: the same scene at the same rate, stress and length; the direct-shear tables carry their
+lines for their templates (shapes), and of its calibration table's for the other templates (the
+walled 2D size series for seed 2's table: the same scene at the same rate, stress and length; one
+line of the table's own, on a fast day, does not reprice its 143 others), else of its own lines
+alone (:func:`studies.chunks.calibrate_each`); the direct-shear tables carry their
 own coefficient, :data:`studies.chunks.SHEAR_COST`), the longest line on one core, and the one
 SLURM command that runs them (:func:`yade_cases.table.sbatch_command`; a table run in a second scene,
 such as seed 2's paper table in the periodic cell, is an entry of its own, :class:`Job`). Writes
@@ -110,9 +112,13 @@ def price(stem: str, cluster: dict = CLUSTER, tables_dir: Path = TABLES, results
     path = Path(tables_dir) / f"{table_of(stem, cluster)}.table"
     done, todo, cost = chunks.status(path, _results(stem, results_dir), Path(scene).stem)
     source = f"{stem}'s {len(done)} collected lines"
-    if not done and calibration:
-        calib_done, _, cost = chunks.status(Path(tables_dir) / f"{calibration}.table", _results(calibration, results_dir))
-        source = f"{calibration}'s {len(calib_done)} collected lines"
+    if calibration:
+        calib_done, _, calib_cost = chunks.status(Path(tables_dir) / f"{calibration}.table", _results(calibration, results_dir))
+        if calib_done:  # a template's own lines price it; the calibration table prices the others (not one
+            own = {t: c for t, c in cost.items() if t} if done else {}  # fast line of the table's for all)
+            cost = {**calib_cost, **own}
+            source = (f"{stem}'s {len(done)} collected lines for their {len(own)} templates, " if own else "") + \
+                f"{calibration}'s {len(calib_done)} collected lines for the rest"
     if not done and not (calibration and calib_done):
         source = ("the default coefficients (studies/chunks.py; a direct shear's SHEAR_COST from seed1_reduced's "
                   "six runs)")

@@ -10,13 +10,18 @@ from yade_cases import table as tables
 
 
 def test_seed2s_table_is_priced_with_the_size_series_coefficients_and_submits_every_line(tmp_path, monkeypatch):
-    monkeypatch.setenv("RUNS_ROOT", str(tmp_path))  # no run folder of this machine's: every line whole
-    row = cluster.price("seed2_paper")
+    """While the walled paper table has no collected line (a results folder holding the size series alone),
+    its price uses the size series' coefficients and its command sends every line."""
+    monkeypatch.setenv("RUNS_ROOT", str(tmp_path / "runs"))  # no run folder of this machine's: every line whole
+    results = tmp_path / "results"
+    results.mkdir()
+    (results / "size_2d").symlink_to(records.STUDIES / "size_2d")
+    row = cluster.price("seed2_paper", results_dir=results)
     lines = chunks.launcher.table_lines(records.REPO / row["table"])
     size_2d = records.REPO / "yade_cases/tables/size_2d.table"
     _, _, cost = chunks.status(size_2d, chunks.results_folder(size_2d))
     assert row["lines"] == len(lines) == 144  # 8 shapes x 5 pressures x 3 seeds, and seeds 4-6 at 1.6 MPa
-    assert row["lines_for_cluster"] == 144 - sum(chunks.collected(chunks.results_folder("seed2_paper"), ln) for ln in lines)
+    assert row["lines_for_cluster"] == 144
     assert row["core_hours"] == pytest.approx(sum(chunks.estimate_seconds(ln, cost) for ln in lines) / 3600, abs=0.05)
     # the walled 2D lines cost more than the cost study's default: the coefficient is above 1
     default = sum(chunks.estimate_seconds(ln, chunks.DEFAULT_COST) for ln in lines) / 3600
@@ -37,8 +42,15 @@ def test_the_paper_table_in_the_cell_is_an_entry_of_its_own_priced_by_its_own_ru
     lines = chunks.launcher.table_lines(path)
     done, todo, cost = chunks.status(path, records.STUDIES / "seed2_paper_periodic_biaxial", "periodic_biaxial")
     assert len(done) >= 3 and cell["lines_for_cluster"] == len(todo) == len(lines) - len(done)
-    assert cell["priced_with"] == f"seed2_paper_periodic_biaxial's {len(done)} collected lines"
-    assert cell["core_hours"] == pytest.approx(sum(chunks.estimate_seconds(ln, cost) for ln in todo) / 3600, abs=0.05)
+    calib_done, _, calib = chunks.status(records.REPO / "yade_cases/tables/walls_vs_periodic.table",
+                                         records.STUDIES / "walls_vs_periodic")
+    own = {t for t in cost if t}  # the templates with collected lines price themselves, the calibration the rest
+    assert cell["priced_with"] == (f"seed2_paper_periodic_biaxial's {len(done)} collected lines for their {len(own)} "
+                                   f"templates, walls_vs_periodic's {len(calib_done)} collected lines for the rest")
+    merged = {**calib, **{t: cost[t] for t in own}}
+    assert cell["core_hours"] == pytest.approx(sum(chunks.estimate_seconds(ln, merged) for ln in todo) / 3600, abs=0.05)
+    elongated = next(ln for ln in todo if "elongated1" in ln["templates"])  # none of its lines collected
+    assert chunks.estimate_seconds(elongated, merged) == chunks.estimate_seconds(elongated, calib)
     assert cell["command"] == ("sbatch --array="
                                + tables.line_ranges([ln["line"] for ln in todo])
                                + " scripts/slurm-array yade_cases/tables/seed2_paper.table yade_cases/periodic_biaxial.py")
