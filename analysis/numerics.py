@@ -78,6 +78,12 @@ def _sample_file(folder: Path) -> str | None:
     return json.loads(cp.read_text()).get("state", {}).get("sample", {}).get("sample_file") if cp.is_file() else None
 
 
+def cases_folder(root: Path) -> Path:
+    """The run folders of a generated study (``root`` holds ``cases.table`` and ``cases.csv``; the
+    convergence and stability studies run it in the biaxial scene): ``root/biaxial/cases``."""
+    return records.table_runs("cases", "biaxial", root)
+
+
 def table(root: Path) -> list[dict]:
     """Rows of ``error_vs_runtime.csv`` (columns of the module docstring).
 
@@ -94,7 +100,7 @@ def table(root: Path) -> list[dict]:
         cases = list(csv.DictReader(f))
     got = {}
     for c in cases:
-        folder = records.table_runs("cases", "biaxial", root) / c["description"]
+        folder = cases_folder(root) / c["description"]
         got[c["description"]] = outputs(folder) if (folder / "summary.json").is_file() else None
     rows = []
     for knob in dict.fromkeys(c["knob"] for c in cases):
@@ -390,7 +396,7 @@ def main(argv=None) -> int:
         root = Path(a.root)
         rows = table(root)
         records.write_csv(out / "error_vs_runtime.csv", rows)
-        inputs, params = [root / "cases.csv", *sorted(records.table_runs("cases", "biaxial", root).glob("*/summary.json"))], {"root": str(root)}
+        inputs, params = [root / "cases.csv", *sorted(cases_folder(root).glob("*/summary.json"))], {"root": str(root)}
     records.write_json(out / "recommended.json", recommended(rows))
     records.write_figure(out / "fig_error_vs_runtime.png", figure(rows), "analysis/numerics.py")
     # from the CSV alone, the runs' own provenance (provenance.json) stays; this says what was remade

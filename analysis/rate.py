@@ -36,6 +36,7 @@ import numpy as np
 from shapes import records
 
 from . import intervals, runs, strength
+from .numerics import cases_folder
 
 __all__ = ["extrapolate", "methods", "score", "cases_of", "main", "TOLERANCE", "OUTPUTS"]
 
@@ -153,7 +154,7 @@ def read_cases(root: Path) -> list[dict]:
         listed = list(csv.DictReader(f))
     out = []
     for c in listed:
-        folder = records.table_runs("cases", "biaxial", root) / c["description"]
+        folder = cases_folder(root) / c["description"]
         p = folder / "summary.json"
         s = json.loads(p.read_text()) if p.is_file() else {}
         if s.get("status") == "done":
@@ -238,7 +239,7 @@ def main(argv=None) -> int:
     else:
         root = Path(a.root)
         cases, source, params = read_cases(root), records.portable_path(root), {}
-        inputs = [root / "cases.csv", *sorted(records.table_runs("cases", "biaxial", root).glob("*/summary.json"))]
+        inputs = [root / "cases.csv", *sorted(cases_folder(root).glob("*/summary.json"))]
     if len({c["inertial"] for c in cases}) < 2:
         print(f"[rate] {source}: finished runs at fewer than two rates; nothing to compare", file=sys.stderr)
         return 1

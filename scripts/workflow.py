@@ -79,7 +79,7 @@ def study(table: str, scene: str, inputs: list[str], estimate: float, name: str 
     ``<name>_analysis``, into ``results/studies/<name>``). ``name`` is the table's stem, or
     ``<table>_<scene>`` for a table run in a second scene (studies/cluster.py's entries)."""
     name = name or table
-    runs, out = f"{{runs}}/{Path(scene).stem}/{table}", f"results/studies/{name}"  # paths.table_runs
+    runs, out = str(paths.table_runs(table, scene, "{runs}")), f"results/studies/{name}"
     tab = f"yade_cases/tables/{table}.table"
     return [Step(f"{name}_runs", [["scripts/batch", tab, f"yade_cases/{scene}"]], [tab, *inputs], [],
                  [runs], estimate, watch=(tab, scene)),

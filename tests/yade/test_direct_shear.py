@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from analysis import snapshot
+from shapes import records
 from conftest import REPO
 from yade_cases import launcher
 
@@ -69,6 +70,7 @@ def test_one_table_line_runs_the_same_under_yade_batch_yade_batch_env_and_slurm(
         assert res.returncode == 0, (how, res.stdout[-2000:], res.stderr[-2000:])
         results[how] = json.loads((root / "direct_shear" / "direct_shear_tiny" / "tiny" / "summary.json").read_text())
     assert results["yade-batch"]["status"] == "done"
-    assert (tmp_path / "yade-batch" / "logs" / "direct_shear" / "direct_shear_tiny" / "tiny.log").is_file()  # a log folder per scene and table
+    logs = tmp_path / "yade-batch" / "logs" / "direct_shear" / "direct_shear_tiny"  # a log folder per scene and table
+    assert logs == records.table_logs(table, "direct_shear", tmp_path / "yade-batch") and (logs / "tiny.log").is_file()
     for k in ("peak_friction_deg", "end_friction_deg", "dilation_deg", "porosity0"):
         assert results["yade-batch"][k] == results["env"][k] == results["slurm"][k]
