@@ -294,7 +294,7 @@ class Scene:
         guards.check_inputs(self.run, self.P["young"], self.stress, self.loading_steps(O.dt), self.P["max_steps"])
         O.engines = engines(controller, self.prep_damping, self.prep_safety, self.P["dt_update"], walls=walls,
                             boxes=boxes, runners=[PyRunner(command="SCENE.prep_tick()", iterPeriod=100)])
-        self._last_prep_print = time.time()
+        self._last_prep_print = -math.inf  # the first progress line comes at once: the preparation has started
         self.go_until_paused()
         if self.prep_failed:
             self.run.finish(f"stopped in preparation at iteration {O.iter}: {self.prep_failed}")

@@ -89,12 +89,17 @@ def test_a_signal_during_the_preparation_leaves_no_checkpoint_and_a_rerun_prepar
     """The preparation is not checkpointed: a checkpoint written then held no sample, and its
     resume failed (KeyError 'sample', seen when a study was stopped). Now the rerun prepares again."""
     first, cmd, env, folder = start(tmp_path, "prep 'spheres' 2 400 0.005 1 100")
-    deadline = time.time() + 120
-    while not (folder / "params.json").is_file() and time.time() < deadline:  # the run folder exists: preparing
-        time.sleep(0.1)
-    time.sleep(1.0)
+    # The signal goes at the preparation's first progress line (its signal handlers are set by
+    # then); sent a fixed second after params.json, it once came after the preparation (CI, 2026-12).
+    seen = []
+    for text in first.stdout:
+        seen.append(text)
+        if "preparation: iter" in text:
+            break
+    assert first.poll() is None, "the run ended before its preparation could be interrupted: " + "".join(seen)[-2000:]
     first.send_signal(signal.SIGTERM)
     out, _ = first.communicate(timeout=120)
+    out = "".join(seen) + out
     assert first.returncode == 130, out[-2000:]
     assert json.loads((folder / "summary.json").read_text())["status"].startswith("interrupted by SIGTERM during the preparation")
     assert not (folder / "checkpoint.json").exists()
