@@ -101,6 +101,24 @@ def test_a_resumed_line_is_priced_at_the_loading_it_has_left(tmp_path):
     assert chunks.plan(todo, 1.01 * (0.5 * load + full) / 3600, 1, cost, {"a": 0.5})[0] == todo
 
 
+def test_a_line_that_continues_a_finished_run_is_priced_from_that_run_s_end(tmp_path, monkeypatch):
+    """A 0.6 line continuing another table's finished 0.4 run (yade_cases/runfolder.take_over) has
+    ln(1 / 0.4) - ln(1 / 0.6) of its ln(1 / 0.4) true strain left, and no preparation; once its own
+    folder is begun, that folder decides."""
+    monkeypatch.setenv("RUNS_ROOT", str(tmp_path))
+    source = records.table_runs("short", "biaxial") / "a"
+    source.mkdir(parents=True)
+    (source / "history.csv").write_text("x,wall_seconds\n0.2,5\n0.4,9\n")
+    (source / "checkpoint.json").write_text(json.dumps({"state_file": "snap_001.yade", "n_rows": 2}))
+    line = {**LINE, "strain": 0.6, "continues": "short"}
+    assert chunks.left_fractions("long", "biaxial", [line]) == {"a": pytest.approx(math.log(0.6 / 0.4) / -math.log(0.4))}
+    assert chunks.left_fractions("long", "biaxial", [{**line, "continues": "other"}]) == {"a": 1.0}  # no such run here
+    own = records.table_runs("long", "biaxial") / "a"
+    own.mkdir(parents=True)
+    (own / "params.json").write_text("{}")
+    assert chunks.left_fractions("long", "biaxial", [line]) == {"a": 1.0}  # begun, stopped in the preparation
+
+
 def test_the_wall_limit_stops_the_batch_its_runs_end_cleanly_and_no_further_job_starts(tmp_path):
     """A stand-in batch (a Python process running two jobs one after the other, as yade-batch
     does) whose job takes SIGTERM as a run does: it writes its checkpoint, then exits 130."""

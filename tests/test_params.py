@@ -66,3 +66,16 @@ def test_a_description_that_disagrees_with_its_own_columns_is_refused(tmp_path, 
         read(tmp_path, "description templates sigma3 seed", f"{description} {cells}")
     ok = read(tmp_path, "description templates sigma3 seed", "rhombus_1.6MPa_seed3 'results/clumps/library_2d/seed2_rhombus.npz' 1.6e6 3")
     assert ok["seed"] == 3
+
+
+def test_a_continues_column_names_another_table_beside_the_line_s_own(tmp_path):
+    """``continues`` takes a finished run of another table on to a longer loading
+    (yade_cases/runfolder.take_over); it is kept only when given, so no other line's parameters change."""
+    (tmp_path / "short.table").write_text("description strain\nrun 0.4\n")
+    got = read(tmp_path, "description strain continues", "run 0.6 'short'")
+    assert got["continues"] == "short" and got["strain"] == 0.6
+    assert "continues" not in read(tmp_path, "description strain", "run 0.6")
+    for cell, words in (("'long'", "a file"), ("'t'", "another table"), ("1", "continues = 1")):
+        with pytest.raises(ParamError) as err:
+            read(tmp_path, "description strain continues", f"run 0.6 {cell}")
+        assert words in str(err.value) and "leave the column out" in str(err.value)

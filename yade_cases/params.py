@@ -19,7 +19,7 @@ from pathlib import Path
 from analysis import strength
 from yade_cases import table as tables
 
-__all__ = ["Param", "ParamError", "SHARED", "critical_span", "read", "validate", "record", "shape_name", "check_description"]
+__all__ = ["Param", "ParamError", "SHARED", "critical_span", "read", "check_continues", "validate", "record", "shape_name", "check_description"]
 
 
 class ParamError(ValueError):
@@ -111,10 +111,11 @@ def critical_span(kind: str) -> dict:
 def read(scene: str, spec: dict, environ=None) -> dict:
     """The scene's parameters: defaults of ``spec`` overridden by the table line of
     ``YADE_BATCH`` (when set), validated (:func:`validate`). Adds ``description`` (the table's, or
-    ``single``) and ``table`` (the table's stem, or ``single``)."""
+    ``single``), ``table`` (the table's stem, or ``single``) and, only when the line has one,
+    ``continues`` (:func:`check_continues`)."""
     env = os.environ if environ is None else environ
     batch = env.get("YADE_BATCH", "")
-    given, table, description = {}, "single", "single"
+    given, table, description, continued = {}, "single", "single", None
     if batch:
         try:
             path, line = tables.batch_line(batch)
@@ -123,9 +124,22 @@ def read(scene: str, spec: dict, environ=None) -> dict:
             raise ParamError(str(err)) from None
         description = str(given.pop("description", f"line{line}"))
         table = path.stem
+        if "continues" in given:
+            continued = check_continues(given.pop("continues"), path)
     values = validate(spec, given, scene)
     check_description(description, values, scene)
-    return {**values, "description": description, "table": table}
+    return {**values, "description": description, "table": table} | ({"continues": continued} if continued else {})
+
+
+def check_continues(value, table: Path) -> str:
+    """The ``continues`` column of a line of ``table``: the stem of another table beside it, whose
+    finished run of the same description (in the same scene) this line takes on to a longer loading
+    (:func:`yade_cases.runfolder.extends`); :class:`ParamError` unless such a table exists."""
+    if not isinstance(value, str) or not value or not (table.parent / f"{value}.table").is_file() or value == table.stem:
+        raise ParamError(f"continues = {value!r}: must name another table beside {table.name} (a file "
+                         f"{table.parent / f'{value}.table'}), whose finished run of this line's description the line "
+                         "takes on to a longer loading; or leave the column out")
+    return value
 
 
 def validate(spec: dict, given: dict, scene: str = "scene") -> dict:

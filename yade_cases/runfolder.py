@@ -10,8 +10,10 @@ shape, seed); ``history.csv`` (one row per :meth:`Run.record`); at each :meth:`R
 A run whose folder holds a checkpoint resumes from it (the parameters must equal those in
 ``params.json``, or ask only for a longer loading); a run whose ``summary.json`` says ``done``
 exits at once, unless its line now asks for a longer loading (:func:`extends`): then it continues
-from its final state. An extended run's provenance records what it was extended from. A second process on
-the same folder is refused while the first holds ``.lock``.
+from its final state. An extended run's provenance records what it was extended from. A line with a
+``continues`` column (another table of the same scene) does so from that table's finished run of its
+description: a first start copies that run folder (:func:`take_over`), which stays as it was. A second
+process on the same folder is refused while the first holds ``.lock``.
 """
 from __future__ import annotations
 
@@ -20,6 +22,7 @@ import fcntl
 import json
 import math
 import os
+import shutil
 import signal
 import sys
 import time
@@ -53,6 +56,49 @@ def extends(old: dict, new: dict) -> bool:
     ends = diff & set(LOADING_END)
     return bool(ends) and diff <= ends | set(EXTEND_FREE) and all(
         isinstance(old.get(k), (int, float)) and isinstance(new.get(k), (int, float)) and new[k] > old[k] for k in ends)
+
+
+def take_over(out: Path, params: dict, scene: str, label: str) -> None:
+    """Start the run folder ``out`` of a line with a ``continues`` column from the finished run of
+    the same description in that table (same scene): a copy of its folder (its ``.lock`` and the
+    analysis' files left out), made beside ``out`` and renamed into place, so the source is never
+    touched and a stopped copy never looks like a run. Nothing is copied when ``out`` is already
+    started, the line continues nothing, or the source is not there (not run on this machine: the
+    line then runs whole, from the same seeded sample, and says so).
+
+    Raises SystemExit, before any copy, when the source is not a finished run or the line asks more
+    than a longer loading of it."""
+    source_table = params.get("continues")
+    if not source_table or (out / "params.json").is_file():
+        return
+    src = records.table_runs(source_table, scene) / params["description"]
+    if not (src / "params.json").is_file():
+        print(f"[{label}] continues {source_table}'s run {params['description']}, which is not in {src}: "
+              "runs whole, from the same sample", flush=True)
+        return
+    summary = json.loads((src / "summary.json").read_text()) if (src / "summary.json").is_file() else {}
+    if summary.get("status") != "done" or not (src / "checkpoint.json").is_file():
+        raise SystemExit(f"{out}: continues {src}, which is not a finished run (status {summary.get('status')!r}); "
+                         "finish its own line first, or leave the continues column out")
+    old = json.loads((src / "params.json").read_text())
+    as_line = {**old, "table": params["table"], "continues": source_table}
+    new = json.loads(json.dumps(params, default=records._plain))
+    if not extends(as_line, new):
+        diff = sorted(k for k in set(as_line) | set(new) if as_line.get(k) != new.get(k) and k not in EXTEND_FREE
+                      and not (k in LOADING_END and extends({k: as_line.get(k)}, {k: new.get(k)})))
+        raise SystemExit(f"{out}: continues {src}, but its parameters {diff} differ from that run's in more than a longer "
+                         f"loading ({' or '.join(LOADING_END)} larger; {', '.join(EXTEND_FREE)} free)")
+    tmp = out.parent / f".{out.name}.copy-{os.getpid()}"
+    shutil.rmtree(tmp, ignore_errors=True)
+    shutil.copytree(src, tmp, ignore=shutil.ignore_patterns(".lock", "analysis.*"))
+    try:
+        tmp.rename(out)  # fails if another process took it over first, or out holds files
+    except OSError:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if not (out / "params.json").is_file():
+            raise
+        return
+    print(f"[{label}] took over the finished run {src} to continue it", flush=True)
 
 
 #: Exit statuses: done, a parameter refused before any work, stopped by a guard, refused by a
@@ -142,7 +188,10 @@ class Run:
         self.eta_from = None  # (stage, time, fraction done) at this process's first history row of the stage
         self.resumed, self.stop_signal, self.finished = False, None, False
         self.git = records.git_commit()  # the code this run starts with (provenance)
-        self.out.mkdir(parents=True, exist_ok=True)
+        self.out.parent.mkdir(parents=True, exist_ok=True)
+        take_over(self.out, {**params, **identity}, name, self.label)
+        self.source = None
+        self.out.mkdir(exist_ok=True)
         self._lock = open(self.out / ".lock", "w")
         try:
             fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -153,6 +202,9 @@ class Run:
         summary, ckpt, saved = self.out / "summary.json", self.out / "checkpoint.json", self.out / "params.json"
         plain = json.loads(json.dumps({**params, **identity}, default=records._plain))
         old = json.loads(saved.read_text()) if saved.is_file() else {}
+        if old and params.get("continues") and old.get("table") == params["continues"]:
+            self.source = old["table"]  # a copied run not yet extended: its table is the one it continues
+            old = {**old, "table": params["table"], "continues": params["continues"]}
         diff = sorted(k for k in set(old) | set(plain) if old.get(k) != plain.get(k)) if old else []
         done = summary.is_file() and json.loads(summary.read_text()).get("status") == "done"
         longer = extends(old, plain)
@@ -193,12 +245,14 @@ class Run:
     def _extend(self, ck: dict, old: dict, new: dict, diff: list) -> None:
         """Continue a run, finished or not, to the longer loading of ``new`` (:func:`extends`).
         Before the first step the folder stops looking finished: the checkpoint's state names what
-        the run was (``extended_from``: the old values and the commit that ran them, from its
-        provenance; None for a run that had not finished, which has none), ``params.json`` takes
+        the run was (``extended_from``: the old values, the table it was taken over from, and the
+        commit that ran them, from its provenance; None for a run that had not finished, which has none), ``params.json`` takes
         the new parameters and ``summary.json`` an unfinished status, so a run killed from here on
         resumes as any other."""
         prov = self.out / "provenance.json"
         entry = {**{k: old.get(k) for k in diff}, "git": json.loads(prov.read_text()).get("git") if prov.is_file() else None}
+        if self.source:  # taken over from another table's run (take_over)
+            entry = {"table": self.source, **entry}
         past = self.state.setdefault("extended_from", [])
         if not past or past[-1] != entry:  # a start killed before its first checkpoint has recorded it
             past.append(entry)

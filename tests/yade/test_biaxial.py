@@ -346,3 +346,42 @@ def test_an_unfinished_run_goes_on_to_the_longer_strain_its_line_now_asks(tmp_pa
     assert "extending the run (snapshots 4 -> 6, strain 0.02 -> 0.03) from snap_001.yade" in res.stdout
     assert json.loads((run / "summary.json").read_text())["status"] == "done" and rows(run)[-1]["x"] >= 0.03
     assert json.loads((run / "provenance.json").read_text())["extended_from"][0]["strain"] == 0.02
+
+
+def test_a_line_that_continues_another_table_takes_its_finished_run_on_and_leaves_it_as_it_was(tmp_path, samples, discs):
+    """A table whose line continues biaxial_tiny's run ``tiny`` to 3 %: a copy of that finished run
+    goes on from its end (the same sample, paired) and the source is untouched; the provenance
+    names the table it came from. A line that changes more than the loading is refused before any
+    copy; without the source on this machine the line runs whole and says so."""
+    source = records.table_runs(TABLE, "biaxial", tmp_path) / "tiny"
+    shutil.copytree(discs, source)
+    kept = {p.name: p.read_bytes() for p in source.iterdir() if p.is_file()}
+    shutil.copy(TABLE, tmp_path / TABLE.name)  # the continued table, beside the line's
+    lines = TABLE.read_text().splitlines()
+    cells = {**dict(zip(lines[1].split(), lines[LINES["tiny"] - 1].split())), "strain": "0.03", "snapshots": "6",
+             "continues": "'biaxial_tiny'"}
+    table = tmp_path / "tiny_longer.table"
+    table.write_text(" ".join(cells) + " mu\n" + " ".join(cells.values()) + " 0.3\n")
+    res, run = biaxial(tmp_path, samples, "tiny", table=table, line=2)
+    assert res.returncode != 0 and "parameters ['mu'] differ from that run's" in res.stderr and not run.exists()
+    table.write_text(" ".join(cells) + "\n" + " ".join(cells.values()) + "\n")
+    res, run = biaxial(tmp_path, samples, "tiny", table=table, line=2)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    assert "took over the finished run" in res.stdout and "extending the run (snapshots 4 -> 6, strain 0.02 -> 0.03)" in res.stdout
+    before, after = rows(source), rows(run)
+    np.testing.assert_array_equal([list(r.values()) for r in after[:len(before)]], [list(r.values()) for r in before])
+    assert after[-1]["x"] >= 0.03
+    assert json.loads((run / "params.json").read_text())["table"] == "tiny_longer"
+    old_git = json.loads((discs / "provenance.json").read_text())["git"]
+    assert json.loads((run / "provenance.json").read_text())["extended_from"] == [
+        {"table": "biaxial_tiny", "snapshots": 4, "strain": 0.02, "git": old_git}]
+    assert {p.name: p.read_bytes() for p in source.iterdir() if p.is_file()} == kept
+    res, _ = biaxial(tmp_path, samples, "tiny", table=table, line=2)
+    assert res.returncode == 0 and "already done" in res.stdout
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    shutil.copy(TABLE, elsewhere / TABLE.name)
+    shutil.copy(table, elsewhere / table.name)
+    res, run = biaxial(elsewhere, samples, "tiny", table=elsewhere / table.name, line=2)
+    assert res.returncode == 0 and "which is not in" in res.stdout and "runs whole" in res.stdout
+    assert "extended_from" not in json.loads((run / "provenance.json").read_text()) and rows(run)[-1]["x"] >= 0.03
