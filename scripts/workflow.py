@@ -25,6 +25,7 @@ import hashlib
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import threading
@@ -316,9 +317,19 @@ def run_step(step: Step, runs: Path, root: Path | None = None) -> None:
     if step.watch:
         table, scene = step.watch
         threading.Thread(target=_watch, args=(root / table, scene, runs, stop, t0), daemon=True).start()
+    def forward(signum, frame):  # a killed workflow stops its commands (a chunk then stops its batch) and waits
+        for _, p in procs:
+            if p.poll() is None:
+                p.send_signal(signum)
+    previous = signal.signal(signal.SIGTERM, forward)
     try:
         codes = [(c, p.wait()) for c, p in procs]
+    except KeyboardInterrupt:  # Ctrl-C reached the commands too (one process group): let them stop cleanly
+        for _, p in procs:
+            p.wait()
+        raise
     finally:
+        signal.signal(signal.SIGTERM, previous)
         stop.set()
     bad = [(c, rc) for c, rc in codes if rc != 0]
     if bad:

@@ -29,7 +29,8 @@ table of the cells with their 95 % intervals (``headline.md``) are rebuilt from 
 line (:mod:`analysis.study_summary`, :mod:`analysis.headline`), with the size convergence (:mod:`analysis.size`)
 and the loading length (:mod:`analysis.strain_length`). Exit status: 0 when the chunk's lines were
 all collected, 1 when some were not (named), 2 on bad input, :data:`STOPPED` when the wall limit
-stopped the batch, :data:`NOTHING_FITS` when ``--finish`` found no line to start.
+stopped the batch, :data:`NOTHING_FITS` when ``--finish`` found no line to start, :data:`INTERRUPTED`
+when SIGTERM or SIGINT stopped it (its batch's runs checkpointed first).
 
 The workflow (``scripts/reproduce``) and a later session call the same command and continue with
 the lines that are left; ``--status`` prints the done and remaining lines and the estimate of the
@@ -93,6 +94,9 @@ STOPPED = 3
 #: Exit status of a ``--finish`` call of which no line left is expected to end within the budget:
 #: nothing was started, and another call with the same budget starts nothing either.
 NOTHING_FITS = 4
+#: Exit status of a call stopped by SIGTERM or SIGINT (:func:`run_batch`): its batch's runs
+#: checkpointed and what had finished is collected; ``--until-done`` starts no further chunk.
+INTERRUPTED = 130
 #: A run still alive this long after the stop signal is killed (s); checkpointing takes seconds.
 STOP_GRACE = 600.0
 #: The shortest chunk a ``--deadline`` still starts (s): less would checkpoint before it computed.
@@ -286,19 +290,40 @@ def alive(pid: int) -> bool:
         return False
 
 
-def run_batch(cmd: list, env: dict, stop_after: float) -> bool:
-    """Run the batch command ``cmd``; if it is still running after ``stop_after`` seconds, stop
-    it: SIGTERM to it and every process below it at once (yade-batch then starts no further
-    job; each run checkpoints between two steps and exits, :mod:`yade_cases.runfolder`), and wait
-    until all have ended (killed after :data:`STOP_GRACE`). Returns whether it was stopped."""
-    proc = subprocess.Popen(cmd, env=env, cwd=records.REPO)
+class _Signalled(Exception):
+    """SIGTERM or SIGINT reached the chunk while its batch ran."""
+
+
+def _raise_signalled(signum, frame):
+    raise _Signalled(signal.Signals(signum).name)
+
+
+def run_batch(cmd: list, env: dict, stop_after: float) -> str | None:
+    """Run the batch command ``cmd``; if it is still running after ``stop_after`` seconds, or the
+    chunk itself gets SIGTERM or SIGINT (Ctrl-C, a cluster's or a session's end), stop it: SIGTERM
+    to it and every process below it at once (yade-batch then starts no further job; each run
+    checkpoints between two steps and exits, :mod:`yade_cases.runfolder`), and wait until all have
+    ended (killed after :data:`STOP_GRACE`). Returns None when the batch ended by itself, else why
+    it was stopped: ``"wall limit"`` or the signal's name. (Before the signal was handled here, a
+    killed chunk left its batch running without it: nothing collected what it then finished.)"""
+    previous = {sig: signal.signal(sig, _raise_signalled) for sig in (signal.SIGTERM, signal.SIGINT)}
+    proc = None
     try:
+        proc = subprocess.Popen(cmd, env=env, cwd=records.REPO)
         proc.wait(timeout=stop_after)
-        return False
+        return None
     except subprocess.TimeoutExpired:
-        pass
-    print(f"[chunk] wall limit of {stop_after / 3600:.2f} h reached: stopping the batch (its runs checkpoint; the "
-          "next call resumes them)", flush=True)
+        why = "wall limit"
+        print(f"[chunk] wall limit of {stop_after / 3600:.2f} h reached: stopping the batch (its runs checkpoint; the "
+              "next call resumes them)", flush=True)
+    except _Signalled as sig:
+        why = str(sig)
+        print(f"[chunk] {why}: stopping the batch (its runs checkpoint; the next call resumes them)", flush=True)
+        if proc is None:
+            return why
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     group = [proc.pid] + descendants(proc.pid)
     signal_all(group, signal.SIGTERM)
     proc.wait()
@@ -306,7 +331,7 @@ def run_batch(cmd: list, env: dict, stop_after: float) -> bool:
     while any(alive(p) for p in group) and time.time() < end:
         time.sleep(0.5)
     signal_all([p for p in group if alive(p)], signal.SIGKILL)
-    return True
+    return why
 
 
 def signal_all(pids: list[int], sig: int) -> None:
@@ -496,7 +521,7 @@ def main(argv=None) -> int:
                       flush=True)
                 return STOPPED
             code = main(one)
-            if code == NOTHING_FITS:
+            if code in (NOTHING_FITS, INTERRUPTED):
                 return code
             if remaining(a.table, a.scene, a.out, a.only) >= before:  # nothing collected, no loading advanced: a failing
                 return code or 1  # line (or a preparation longer than the wall limit) would loop for ever
@@ -569,6 +594,8 @@ def main(argv=None) -> int:
         subprocess.run([sys.executable, "-m", module, str(out / "runs"), "--out", str(out)], check=False, cwd=records.REPO)
     print(f"[chunk] {len(chunk) - len(missing)} of {len(chunk)} lines collected in {(time.time() - t0) / 3600:.2f} h"
           + (f"; not finished (the next call resumes them): {', '.join(missing)}" if missing else ""), flush=True)
+    if stopped in ("SIGTERM", "SIGINT"):
+        return INTERRUPTED
     return STOPPED if stopped and missing else 1 if missing else 0
 
 

@@ -2,7 +2,11 @@
 their cells, a changed line is not done, the cost coefficient follows measured runs."""
 import json
 import math
+import os
 import shutil
+import signal
+import threading
+import time
 
 import pytest
 
@@ -119,7 +123,7 @@ def test_a_line_that_continues_a_finished_run_is_priced_from_that_run_s_end(tmp_
     assert chunks.left_fractions("long", "biaxial", [line]) == {"a": 1.0}  # begun, stopped in the preparation
 
 
-def test_the_wall_limit_stops_the_batch_its_runs_end_cleanly_and_no_further_job_starts(tmp_path):
+def stand_in_batch(tmp_path):
     """A stand-in batch (a Python process running two jobs one after the other, as yade-batch
     does) whose job takes SIGTERM as a run does: it writes its checkpoint, then exits 130."""
     job = tmp_path / "job.py"
@@ -135,13 +139,35 @@ def test_the_wall_limit_stops_the_batch_its_runs_end_cleanly_and_no_further_job_
     batch = tmp_path / "batch.py"
     batch.write_text(f"import subprocess, sys\nfor name in ('a', 'b'):\n"
                      f"    subprocess.run([sys.executable, {str(job)!r}, name], cwd={str(tmp_path)!r})\n")
+    return batch
+
+
+def test_the_wall_limit_stops_the_batch_its_runs_end_cleanly_and_no_further_job_starts(tmp_path):
+    batch = stand_in_batch(tmp_path)
     t0 = chunks.time.time()
-    assert chunks.run_batch([chunks.sys.executable, str(batch)], {}, stop_after=3.0) is True
+    assert chunks.run_batch([chunks.sys.executable, str(batch)], {}, stop_after=3.0) == "wall limit"
     assert 3.0 < chunks.time.time() - t0 < 30.0
     assert (tmp_path / "a.started").exists() and (tmp_path / "a.checkpoint").exists()  # waited for the checkpoint
     assert not (tmp_path / "b.started").exists()  # the batch started no further job
     (tmp_path / "quick.py").write_text("pass\n")
-    assert chunks.run_batch([chunks.sys.executable, str(tmp_path / "quick.py")], {}, stop_after=30.0) is False
+    assert chunks.run_batch([chunks.sys.executable, str(tmp_path / "quick.py")], {}, stop_after=30.0) is None
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_a_signal_to_the_chunk_stops_its_batch_as_the_wall_limit_does(tmp_path, sig):
+    """Killed (or Ctrl-C) while its batch runs, the chunk stops the batch, waits for its run's
+    checkpoint and returns the signal's name; once, a killed chunk left its batch running alone."""
+    batch = stand_in_batch(tmp_path)
+
+    def send():
+        while not (tmp_path / "a.started").exists():
+            time.sleep(0.05)
+        os.kill(os.getpid(), sig)
+    threading.Thread(target=send, daemon=True).start()
+    before = signal.getsignal(sig)
+    assert chunks.run_batch([chunks.sys.executable, str(batch)], {}, stop_after=60.0) == sig.name
+    assert (tmp_path / "a.checkpoint").exists() and not (tmp_path / "b.started").exists()
+    assert signal.getsignal(sig) is before  # the chunk's own handling restored
 
 
 def test_calibrate_takes_the_median_ratio_of_measured_to_estimated():
@@ -270,6 +296,27 @@ def test_until_done_runs_chunk_after_chunk_and_a_later_call_has_nothing_left(tmp
     t.write_text(t.read_text() + "d 800 0.4 1.6e6\n")  # a new line, and a batch that finishes nothing
     fail = True
     assert chunks.main(args + ["--until-done"]) == 1 and asked[-1] == [5]
+
+
+def test_an_interrupted_chunk_collects_what_finished_and_until_done_starts_no_other(tmp_path, monkeypatch):
+    """The batch stopped by a signal after line 'a' finished: 'a' is collected, the call returns
+    INTERRUPTED and --until-done does not go on to 'b'."""
+    t, scene, runs_root, out = toy_study(tmp_path, monkeypatch, "description n strain sigma3\na 400 0.4 1.6e6\n"
+                                         "b 400 0.4 1.6e6\n")
+    asked = []
+
+    def fake_batch(cmd, env, stop_after):
+        asked.append(cmd[cmd.index("--lines") + 1])
+        f = runs_root / "scene" / "s" / "a"
+        f.mkdir(parents=True, exist_ok=True)
+        (f / "summary.json").write_text(json.dumps({"status": "done"}))
+        (f / "params.json").write_text("{}")
+        (f / "history.csv").write_text("x,wall_seconds\n0.4,100\n")
+        return "SIGTERM"
+    monkeypatch.setattr(chunks, "run_batch", fake_batch)
+    args = [str(t), str(scene), "--out", str(out), "--hours", "0.001", "--cores", "1", "--until-done"]
+    assert chunks.main(args) == chunks.INTERRUPTED == 130
+    assert asked == ["2"] and chunks.collected(out, chunks.launcher.table_lines(t)[0])
 
 
 def test_until_done_goes_on_after_a_stopped_chunk_that_advanced_and_ends_on_one_that_did_not(tmp_path, monkeypatch):

@@ -239,3 +239,32 @@ def test_a_table_in_its_second_scene_is_a_study_of_its_own_with_its_scenes_run_f
     assert ["scripts/summarise-runs", "{runs}/periodic_biaxial/seed2_paper", "--out",
             "results/studies/seed2_paper_periodic_biaxial"] in analysis.commands
     assert by_name["seed2_paper_analysis"].outputs == ["results/studies/seed2_paper"]
+
+
+def test_a_killed_workflow_stops_its_running_command_and_waits_for_it(tmp_path):
+    """SIGTERM to the workflow reaches its step's command (a study chunk then stops its batch at a
+    checkpoint), the step fails naming the command's exit status, and the handler is restored."""
+    import os
+    import signal
+    import threading
+    import time
+    job = tmp_path / "job.py"
+    job.write_text("import pathlib, signal, sys, time\n"
+                   "def stop(signum, frame):\n"
+                   "    time.sleep(0.5)\n"
+                   "    pathlib.Path('stopped').write_text('')\n"
+                   "    sys.exit(130)\n"
+                   "signal.signal(signal.SIGTERM, stop)\n"
+                   "pathlib.Path('started').write_text('')\n"
+                   "time.sleep(60)\n")
+    step = wf.Step("long", [[sys.executable, str(job)]], [], [], [], 1)
+
+    def send():
+        while not (tmp_path / "started").exists():
+            time.sleep(0.05)
+        os.kill(os.getpid(), signal.SIGTERM)
+    threading.Thread(target=send, daemon=True).start()
+    before = signal.getsignal(signal.SIGTERM)
+    with pytest.raises(RuntimeError, match="exited with 130"):
+        wf.run_step(step, tmp_path / "runs", root=tmp_path)
+    assert (tmp_path / "stopped").exists() and signal.getsignal(signal.SIGTERM) is before
