@@ -87,7 +87,8 @@ def best(candidates: list[tuple[str, dict]]) -> tuple[str, dict] | None:
 
 def critical_elsewhere(candidates: list[tuple[str, dict]], kept: tuple[str, dict]) -> dict | None:
     """Where the kept evidence has fewer than two runs that met the critical-state criterion (no
-    interval), the largest other sample size (then more runs met) where at least two did:
+    interval), the evidence of another study of the cell where at least two did (the largest sample size, then
+    more runs met: another size, or the same samples loaded longer):
     ``study``, ``particles``, ``runs``, ``critical_runs``, ``critical_mean``, ``critical_half_width``;
     None when the kept evidence has its interval or no other has one."""
     if kept[1]["critical_runs"] >= 2:
@@ -200,8 +201,8 @@ def markdown(rows: list[dict], grid_tables: dict = GRID) -> str:
            f"the largest sample size with at least {MIN_SEEDS} seeds in one study, else the largest there is; "
            "mean over the seeds +- the 95 % t-interval's half-width (no interval from one seed); the critical "
            "angle over the runs that met the criterion (how many of the seeds in brackets), the end window's "
-           "angle beside it, never called critical; where fewer than two seeds met the criterion, the largest other "
-           "size where at least two did follows. Size: the verdict of that study's size series (`size.md`). "
+           "angle beside it, never called critical; where fewer than two seeds met the criterion, another study's "
+           "evidence where at least two did follows (the largest size; it may be the same samples loaded longer). Size: the verdict of that study's size series (`size.md`). "
            "A cell without a run here lists its table lines, which `sbatch --array=LINES scripts/slurm-array "
            "TABLE SCENE` runs on a cluster (`cluster_jobs.md`). Critical from: the scene whose critical-state values "
            "the cell takes, where a walls-against-cell comparison decided it (`scenes.md`, at its largest decided size "
