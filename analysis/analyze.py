@@ -272,7 +272,11 @@ def summary(run: dict, rows: list[dict], x_hist: np.ndarray) -> dict:
     lo, hi = base["critical_window"] if reached else base["end_window"]
     crit_rows = [r for r in rows if lo - 1e-12 <= r["strain"] <= hi + 1e-12] or [rows[-1]]
     keys = [k for k, v in rows[0].items() if isinstance(v, (int, float, np.floating, np.integer))]
-    crit = {k: float(np.nanmean([r[k] for r in crit_rows])) for k in keys}
+
+    def window_mean(k):  # NaN where no snapshot of the window has the value (no warning)
+        v = np.array([r[k] for r in crit_rows], dtype=float)
+        return float(v[~np.isnan(v)].mean()) if (~np.isnan(v)).any() else math.nan
+    crit = {k: window_mean(k) for k in keys}
 
     def sff_error(r):
         m = r["stress_ratio_contacts"]
