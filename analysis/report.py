@@ -175,6 +175,14 @@ def headlines(results: Path) -> dict[str, list[str]]:
                                f"{c['critical_runs_a']}/{c['pairs']} {intervals.pm(c['critical_mean_a'], c['critical_half_width_a'])}, "
                                f"{b} {c['critical_runs_b']}/{c['pairs']} {intervals.pm(c['critical_mean_b'], c['critical_half_width_b'])}"
                                f" -> {c['verdict']}" for c in d["cells"])]
+    for sl in _current((results / "studies").glob("*/strain_length.json")):  # is the loading long enough: analysis.strain_length
+        d = json.loads(sl.read_text())
+        out["studies"] += ["", f"Loading length ({sl.parent.name}/strain_length.md), the same runs judged at x = {d['cut']:g} "
+                           "and at their end: " + "; ".join(
+                               f"{c['shape']} {c['confining_stress_pa'] / 1e3:g} kPa n{c['particles']}: criterion met in "
+                               f"{c['reached_at_cut']} of {c['seeds']} at the cut, {c['reached_at_end']} of {c['seeds']} at the end, "
+                               f"end-window change {intervals.pm(c['end_angle_change_deg']['mean'], c['end_angle_change_deg']['half_width'], signed=True)}"
+                               for c in d["cells"])]
     # how many seeds the intervals need (analysis.seeds): the walled series' plan, and a scene's own beside its series
     for plan in [p for p in (results / "studies" / "seeds_plan.json",) if p.is_file()] + sorted(
             (results / "studies").glob("*/seeds_plan.json")):

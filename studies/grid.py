@@ -76,12 +76,13 @@ def matches(run: dict, cell: dict, scene: str) -> bool:
 
 def best(candidates: list[tuple[str, dict]]) -> tuple[str, dict] | None:
     """The evidence kept among (study, :func:`analysis.headline.cells` row) pairs: the largest
-    sample size with at least :data:`MIN_SEEDS` runs, else the largest; then more runs; then the
-    study's name (a stable order). None when there is none."""
+    sample size with at least :data:`MIN_SEEDS` runs, else the largest; then more runs; then more
+    runs that met the critical-state criterion (the same samples loaded longer); then the study's
+    name (a stable order). None when there is none."""
     def key(sc):
         study, row = sc
         n = int(row["particles"] or 0)
-        return (row["runs"] >= MIN_SEEDS, n, row["runs"], study)
+        return (row["runs"] >= MIN_SEEDS, n, row["runs"], row["critical_runs"], study)
     return max(candidates, key=key) if candidates else None
 
 

@@ -116,3 +116,16 @@ def test_a_row_takes_its_size_verdict_from_a_series_of_its_scene_over_several_st
     assert cell["size"] == "not converged ([cell_series](cell_series/size.md))"
     assert by[1600.0, "biaxial"]["size"] == ""  # no size.json of the walls' series written
     assert studies / "cell_series" / "size.json" in inputs
+
+
+def test_of_two_studies_alike_in_size_and_runs_the_one_whose_runs_met_the_criterion_is_kept(world):
+    """The same two samples loaded to 40 % (study 'zshort', no run critical) and on to 60 % ('long',
+    one critical): 'long' is kept although 'zshort' comes later by name, which alone decided before."""
+    tables, studies = world
+    for s in (1, 2):
+        run(studies / "zshort" / "runs" / f"s{s}", n=2000, seed=s, stress=1e5, peak=30.0, end=23.0)
+        run(studies / "long" / "runs" / f"s{s}", n=2000, seed=s, stress=1e5, peak=30.0, end=22.5,
+            critical=22.0 if s == 1 else None)
+    rows, _ = grid.grid({"paper": ("paper", ("biaxial",))}, tables, studies)
+    low = next(r for r in rows if r["stress_kpa"] == 100.0)
+    assert (low["study"], low["critical_runs"], low["critical_mean"]) == ("long", 1, 22.0)

@@ -58,6 +58,16 @@ def test_the_scene_comparison_shows_which_scene_gives_the_critical_values(tmp_pa
     assert ("seed2_rhombus 1600 kPa n800: walls 1/3 23.1, cell 3/3 25.0 +- 1.3 -> cell") in report.report(tmp_path)
 
 
+def test_a_loading_length_check_shows_how_many_runs_met_the_criterion_at_each_length(tmp_path):
+    study = tmp_path / "studies" / "strain_length_periodic"
+    study.mkdir(parents=True)
+    cell = {"shape": "seed2_rhombus", "confining_stress_pa": 1.6e6, "particles": 2000, "seeds": 2, "reached_at_cut": 0,
+            "reached_at_end": 1, "end_angle_change_deg": {"mean": -0.2735, "half_width": 7.3587}}
+    (study / "strain_length.json").write_text(json.dumps({"cut": 0.4, "runs": [], "cells": [cell]}))
+    assert ("seed2_rhombus 1600 kPa n2000: criterion met in 0 of 2 at the cut, 1 of 2 at the end, end-window change "
+            "-0.3 +- 7.4") in report.report(tmp_path)
+
+
 def _strings(obj):
     if isinstance(obj, dict):
         for k, v in obj.items():
