@@ -155,11 +155,11 @@ def steps(full: bool) -> list[Step]:
                  ["yade_cases/tables/strain_length.table", LIB2D], [], ["results/studies/strain_length"],
                  7.3 * 3600, clean=False),
             # and in the periodic cell: seed2_paper's rhombus runs there taken on from 40 to 60 % (continues: a copy of
-            # each finished run goes on; 0.79 of a 40 % run each, the true strain: 4 x 0.79 x 76 min / 2 cores)
+            # each finished run goes on; 0.79 of a 40 % run each, the true strain: 6 x 0.79 x 76 min / 2 cores, 41 min measured each)
             Step("strain_length_periodic", [["scripts/study-chunk", "yade_cases/tables/strain_length_periodic.table",
                                              "yade_cases/periodic_biaxial.py", "--until-done"]],
                  ["yade_cases/tables/strain_length_periodic.table", LIB2D], [], ["results/studies/strain_length_periodic"],
-                 2 * 3600, clean=False),
+                 3 * 3600, clean=False),
             # the loading rate where the critical state holds: size_2d's n = 1600 discs again at I = 5e-4 and 1e-4, the
             # same prepared samples, and a fourth sample at all three rates (measured on one core: 9-10 min a 5e-4
             # line, 38-57 min a 1e-4 line, about 50 min a 2e-4 one: about 4.6 core-hours; /2 cores), judged with

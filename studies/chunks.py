@@ -208,14 +208,15 @@ def left_fraction(run_folder: Path, line: dict) -> float:
 def left_fractions(table, scene, lines: list[dict]) -> dict:
     """:func:`left_fraction` of each of a table's ``lines`` (description -> fraction), from their run
     folders ``$RUNS_ROOT/<scene>/<table>/<description>`` (``table`` and ``scene`` a file or stem each);
-    a line not begun that ``continues`` another table's run starts from that run's end
+    a line not begun that ``continues`` another table's finished run starts from that run's end
     (:func:`yade_cases.runfolder.take_over`), so its fraction is the one left from there."""
     runs = records.table_runs(table, scene)
 
     def folder(ln):
         own = runs / ln["description"]
         if ln.get("continues") and not (own / "params.json").is_file():
-            return records.table_runs(ln["continues"], scene) / ln["description"]
+            source = records.table_runs(ln["continues"], scene) / ln["description"]
+            return source if finished(source) else own
         return own
     return {ln["description"]: left_fraction(folder(ln), ln) for ln in lines}
 

@@ -115,6 +115,9 @@ def test_a_line_that_continues_a_finished_run_is_priced_from_that_run_s_end(tmp_
     (source / "history.csv").write_text("x,wall_seconds\n0.2,5\n0.4,9\n")
     (source / "checkpoint.json").write_text(json.dumps({"state_file": "snap_001.yade", "n_rows": 2}))
     line = {**LINE, "strain": 0.6, "continues": "short"}
+    (source / "summary.json").write_text(json.dumps({"status": "interrupted by SIGTERM"}))
+    assert chunks.left_fractions("long", "biaxial", [line]) == {"a": 1.0}  # not finished: take_over refuses it
+    (source / "summary.json").write_text(json.dumps({"status": "done"}))
     assert chunks.left_fractions("long", "biaxial", [line]) == {"a": pytest.approx(math.log(0.6 / 0.4) / -math.log(0.4))}
     assert chunks.left_fractions("long", "biaxial", [{**line, "continues": "other"}]) == {"a": 1.0}  # no such run here
     own = records.table_runs("long", "biaxial") / "a"
