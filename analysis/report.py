@@ -183,6 +183,14 @@ def headlines(results: Path) -> dict[str, list[str]]:
                                f"{c['reached_at_cut']} of {c['seeds']} at the cut, {c['reached_at_end']} of {c['seeds']} at the end, "
                                f"end-window change {intervals.pm(c['end_angle_change_deg']['mean'], c['end_angle_change_deg']['half_width'], signed=True)}"
                                for c in d["cells"])]
+    for en in _current((results / "studies").glob("*/ensemble.json")):  # the cells judged on their seeds' mean curves
+        d = json.loads(en.read_text())
+        out["studies"] += ["", f"Seeds' mean curves ({en.parent.name}/ensemble.md, analysis/ensemble.py): " + "; ".join(
+            f"{c['shape']} {c['confining_stress_pa'] / 1e3:g} kPa n{c['particles']}"
+            + (f" I {c['inertial']:g}" if c["inertial"] > 0 else "") + f" ({c['scene']}): "
+            + ("critical " if c["reached"] else "not critical, end window ")
+            + f"{intervals.pm(c['angle']['mean'], c['angle']['half_width'])} [{c['seeds']} seeds, {c['runs_reached']} met alone]"
+            for c in d["cells"])]
     # how many seeds the intervals need (analysis.seeds): the walled series' plan, and a scene's own beside its series
     for plan in [p for p in (results / "studies" / "seeds_plan.json",) if p.is_file()] + sorted(
             (results / "studies").glob("*/seeds_plan.json")):

@@ -27,7 +27,8 @@ After the runs, each finished one (done, or stopped by a guard: its summary says
 resumes from its last snapshot). Then ``results/studies/<table>/summary.csv`` and the headline
 table of the cells with their 95 % intervals (``headline.md``) are rebuilt from every collected
 line (:mod:`analysis.study_summary`, :mod:`analysis.headline`), with the size convergence (:mod:`analysis.size`)
-and the loading length (:mod:`analysis.strain_length`). Exit status: 0 when the chunk's lines were
+the loading length (:mod:`analysis.strain_length`) and the critical state on the seeds' mean curves
+(:mod:`analysis.ensemble`). Exit status: 0 when the chunk's lines were
 all collected, 1 when some were not (named), 2 on bad input, :data:`STOPPED` when the wall limit
 stopped the batch, :data:`NOTHING_FITS` when ``--finish`` found no line to start, :data:`INTERRUPTED`
 when SIGTERM or SIGINT stopped it (its batch's runs checkpointed first).
@@ -589,9 +590,11 @@ def main(argv=None) -> int:
             continue
         subprocess.run([sys.executable, "-m", "analysis.analyze", str(folder)], check=False, cwd=records.REPO)
         collect(folder, out, ln, table)
-    for module in ("analysis.study_summary", "analysis.headline", "analysis.size", "analysis.strain_length"):
+    for module in ("analysis.study_summary", "analysis.headline", "analysis.size", "analysis.strain_length",
+                   "analysis.ensemble"):
         # the run table, the cells' intervals, the size convergence (a one-size table gets its per-size
-        # intervals only), and the runs longer than 40 % judged at 40 % too (written only when there are some)
+        # intervals only), the runs longer than 40 % judged at 40 % too (written only when there are some),
+        # and each cell's critical state on its seeds' mean curves (cells of two seeds or more)
         subprocess.run([sys.executable, "-m", module, str(out / "runs"), "--out", str(out)], check=False, cwd=records.REPO)
     print(f"[chunk] {len(chunk) - len(missing)} of {len(chunk)} lines collected in {(time.time() - t0) / 3600:.2f} h"
           + (f"; not finished (the next call resumes them): {', '.join(missing)}" if missing else ""), flush=True)

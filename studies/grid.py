@@ -122,6 +122,23 @@ def size_verdict(studies: Path, study: str, cell: dict, scene: str, particles: i
     return text if folder == study else f"{text} ([{folder}]({folder}/size.md))"
 
 
+def mean_curves_verdict(studies: Path, study: str, cell: dict, scene: str, particles: int) -> dict | None:
+    """The kept evidence's critical state on its seeds' mean curves (:mod:`analysis.ensemble`, the
+    study's ``ensemble.json``): ``reached``, ``seeds``, ``mean`` and ``half_width`` (degrees: the
+    seeds' angles over the mean's critical window, or its end window when not reached); None where
+    the study has no such cell (fewer than two seeds)."""
+    f = Path(studies) / study / "ensemble.json"
+    if not f.is_file():
+        return None
+    for c in json.loads(f.read_text())["cells"]:
+        if (c["scene"] == scene and c["shape"] == cell["shape"] and math.isclose(c["confining_stress_pa"], cell["stress_pa"])
+                and int(c["particles"]) == particles
+                and (cell["inertial"] is None or math.isclose(c["inertial"], cell["inertial"]))):
+            return {"reached": c["reached"], "seeds": c["seeds"], "mean": c["angle"]["mean"],
+                    "half_width": c["angle"]["half_width"]}
+    return None
+
+
 def scene_verdicts(studies: Path = STUDIES) -> dict[tuple[str, float], dict]:
     """Which scene gives each (shape, confining stress in Pa)'s critical-state values, from every
     study's ``scenes.json`` (:func:`analysis.scenes.verdict`): the decided verdict at the largest
@@ -164,7 +181,7 @@ def grid(grid_tables: dict = GRID, tables_dir: Path = TABLES, studies: Path = ST
     found = {p.parent.name: p for p in sorted(Path(studies).glob("*/runs")) if p.is_dir()}
     loaded = {study: runs.load_each(folder)[0] for study, folder in found.items()}
     inputs = [Path(tables_dir) / f"{stem}.table" for stem in grid_tables] + sorted(Path(studies).glob("*/scenes.json"))
-    inputs += sorted(Path(studies).glob("*/size.json"))
+    inputs += sorted(Path(studies).glob("*/size.json")) + sorted(Path(studies).glob("*/ensemble.json"))
     verdicts = scene_verdicts(studies)
     inputs += [found[s] / r["name"] / f for s, rs in loaded.items() for r in rs for f in ("params.json", "summary.json")]
     rows = []
@@ -182,7 +199,8 @@ def grid(grid_tables: dict = GRID, tables_dir: Path = TABLES, studies: Path = ST
                     rows.append({**head, "scene": scene, "study": study,
                                  **{k: v for k, v in row.items() if k not in ("shape", "confining_stress_pa", "inertial")},
                                  "run_inertial": row["inertial"], "size": size_verdict(studies, study, cell, scene, int(row["particles"])),
-                                 "critical_elsewhere": critical_elsewhere(candidates, b)})
+                                 "critical_elsewhere": critical_elsewhere(candidates, b),
+                                 "mean_curves": mean_curves_verdict(studies, study, cell, scene, int(row["particles"]))})
             if len(rows) == before:
                 rows.append({**head, "scene": None, "study": None})
     return rows, inputs
@@ -192,6 +210,14 @@ def evidence_count(rows: list[dict]) -> tuple[int, int]:
     """(cells with evidence in some scene, cells) among ``rows`` of :func:`grid`."""
     cells = {(r["table"], r["shape"], r["stress_kpa"]) for r in rows}
     return len({(r["table"], r["shape"], r["stress_kpa"]) for r in rows if r["study"]}), len(cells)
+
+
+def curves(m: dict | None) -> str:
+    """A row's :func:`mean_curves_verdict` as a cell: critical angle, or the end window's, +- 95 %."""
+    if not m:
+        return "-"
+    what = "critical" if m["reached"] else "not critical, end window"
+    return f"{what} {intervals.pm(m['mean'], m['half_width'])} [{m['seeds']}]"
 
 
 def markdown(rows: list[dict], grid_tables: dict = GRID) -> str:
@@ -207,21 +233,24 @@ def markdown(rows: list[dict], grid_tables: dict = GRID) -> str:
            "A cell without a run here lists its table lines, which `sbatch --array=LINES scripts/slurm-array "
            "TABLE SCENE` runs on a cluster (`cluster_jobs.md`). Critical from: the scene whose critical-state values "
            "the cell takes, where a walls-against-cell comparison decided it (`scenes.md`, at its largest decided size "
-           "and its number of pairs). The quick and reduced studies (one seed a cell, their run "
+           "and its number of pairs). Seeds' mean curves: the same criterion applied to the mean of the kept "
+           "seeds' curves (`ensemble.md`, analysis/ensemble.py), whose fluctuations are about 1/sqrt(seeds) of one "
+           "run's; where it holds, each seed's angle over the mean's critical window, +- 95 %: evidence beside the runs' "
+           "own verdicts, not in their place. The quick and reduced studies (one seed a cell, their run "
            "folders not committed) are not evidence here: their `summary.csv` files have their values.", ""]
     for stem, (what, _) in grid_tables.items():
         mine = [r for r in rows if r["table"] == stem]
         out += [f"## {what}", "", f"`yade_cases/tables/{stem}.table`: {'{} of {}'.format(*evidence_count(mine))} "
                 "cells with evidence.", "",
                 "| shape | stress (kPa) | scene | evidence | particles | I | seeds | peak (deg) | "
-                "critical (deg) [met] | end window (deg) | size | critical from | table lines |",
-                "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+                "critical (deg) [met] | end window (deg) | seeds' mean curves (deg) | size | critical from | table lines |",
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in mine:
             i = r.get("run_inertial") or ("" if r["inertial"] is None else f"{r['inertial']:g}")
             v = r["critical_from"]
             src = f"{v['verdict']} ([{v['study']}]({v['study']}/scenes.md), {v['particles']}, {v['pairs']} pairs)" if v else "-"
             if not r["study"]:
-                out.append(f"| {r['shape']} | {r['stress_kpa']:g} | - | not run here | | {i} | 0 | | | | | {src} | "
+                out.append(f"| {r['shape']} | {r['stress_kpa']:g} | - | not run here | | {i} | 0 | | | | | | {src} | "
                            f"{r['lines']} |")
                 continue
             out.append(f"| {r['shape']} | {r['stress_kpa']:g} | {r['scene']} | [{r['study']}]({r['study']}/headline.md) | "
@@ -230,7 +259,8 @@ def markdown(rows: list[dict], grid_tables: dict = GRID) -> str:
                        f"{fmt(r['critical_mean'], r['critical_half_width'])} [{r['critical_runs']} of {r['runs']}]"
                        + (f"; at {e['particles']} ({e['study']}): {fmt(e['critical_mean'], e['critical_half_width'])} "
                           f"[{e['critical_runs']} of {e['runs']}]" if (e := r.get("critical_elsewhere")) else "") + " | "
-                       f"{fmt(r['end_mean'], r['end_half_width'])} | {r['size'] or '-'} | {src} | {r['lines']} |")
+                       f"{fmt(r['end_mean'], r['end_half_width'])} | {curves(r.get('mean_curves'))} | "
+                       f"{r['size'] or '-'} | {src} | {r['lines']} |")
         out.append("")
     return "\n".join(out)
 

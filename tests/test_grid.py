@@ -59,7 +59,7 @@ def test_each_cell_keeps_its_largest_size_with_three_seeds_and_a_critical_interv
     assert len([p for p in inputs if p.name == "summary.json"]) == 8 + 9
     text = grid.markdown(rows, {"paper": ("paper", ())})
     assert "`yade_cases/tables/paper.table`: 1 of 2 cells with evidence." in text
-    assert "| seed2_circular | 100 | - | not run here | | 0.0002 | 0 | | | | | - | 3-4 |" in text
+    assert "| seed2_circular | 100 | - | not run here | | 0.0002 | 0 | | | | | | - | 3-4 |" in text
     assert "| 17.5 [1 of 3]; at 800 (size): 17.0 +- 2.5 [3 of 3] |" in text  # one met it at 1600: no interval
 
 
@@ -129,3 +129,18 @@ def test_of_two_studies_alike_in_size_and_runs_the_one_whose_runs_met_the_criter
     rows, _ = grid.grid({"paper": ("paper", ("biaxial",))}, tables, studies)
     low = next(r for r in rows if r["stress_kpa"] == 100.0)
     assert (low["study"], low["critical_runs"], low["critical_mean"]) == ("long", 1, 22.0)
+
+
+def test_a_row_shows_its_study_s_verdict_on_the_seeds_mean_curves(world):
+    """The kept study's ensemble.json (analysis/ensemble.py) for the row's very cell, and nothing for another size."""
+    tables, studies = world
+    cell = {"scene": "periodic_biaxial", "shape": "seed2_circular", "confining_stress_pa": 1.6e6, "inertial": 2e-4,
+            "reached": True, "seeds": 3, "angle": {"mean": 15.2, "half_width": 0.3}}
+    records.write_json(studies / "cell" / "ensemble.json", {"cells": [{**cell, "particles": 800},
+                                                                      {**cell, "particles": 1600, "reached": False}]})
+    rows, inputs = grid.grid({"paper": ("paper", ("periodic_biaxial",))}, tables, studies)
+    row = next(r for r in rows if r["scene"] == "periodic_biaxial")
+    assert row["mean_curves"] == {"reached": True, "seeds": 3, "mean": 15.2, "half_width": 0.3}
+    assert studies / "cell" / "ensemble.json" in inputs
+    assert "| critical 15.2 +- 0.3 [3] |" in grid.markdown(rows, {"paper": ("paper", ())})
+    assert grid.curves(None) == "-" and grid.curves({**row["mean_curves"], "reached": False}).startswith("not critical")

@@ -68,6 +68,17 @@ def test_a_loading_length_check_shows_how_many_runs_met_the_criterion_at_each_le
             "-0.3 +- 7.4") in report.report(tmp_path)
 
 
+def test_the_cells_judged_on_their_seeds_mean_curves_are_listed(tmp_path):
+    study = tmp_path / "studies" / "cellstudy"
+    study.mkdir(parents=True)
+    cell = {"scene": "periodic_biaxial", "shape": "seed2_circular", "confining_stress_pa": 1.6e6, "particles": 2000,
+            "inertial": 2e-4, "seeds": 6, "runs_reached": 3, "reached": True, "angle": {"mean": 16.07, "half_width": 0.28}}
+    (study / "ensemble.json").write_text(json.dumps({"cells": [cell, {**cell, "reached": False, "particles": 800}]}))
+    text = report.report(tmp_path)
+    assert ("seed2_circular 1600 kPa n2000 I 0.0002 (periodic_biaxial): critical 16.1 +- 0.3 [6 seeds, 3 met alone]; "
+            "seed2_circular 1600 kPa n800 I 0.0002 (periodic_biaxial): not critical, end window 16.1 +- 0.3") in text
+
+
 def _strings(obj):
     if isinstance(obj, dict):
         for k, v in obj.items():

@@ -1,0 +1,73 @@
+"""The critical state on the seeds' mean curves (analysis/ensemble.py), on constructed runs whose
+answers are known."""
+import math
+
+import numpy as np
+import pytest
+
+from analysis import ensemble, strength
+
+CRITERION = {"span": 0.2, "ratio_rate": 0.1, "volume_rate": strength.volume_rate_of(1.0, "biaxial")}
+
+
+def run(seed, x, ratio, volume=None, reached=False, name=None, scene="periodic_biaxial"):
+    x = np.asarray(x, float)
+    return {"name": name or f"s{seed}",
+            "params": {"seed": seed, "kind": "biaxial", "scene": scene, "shape": "seed2_rhombus",
+                       "confining_stress_pa": 1.6e6, "inertial": 2e-4},
+            "summary": {"status": "done", "n_particles": 2000, "critical_reached": reached, "critical_criterion": CRITERION},
+            "history": {"x": x, "stress_ratio": np.asarray(ratio, float),
+                        "volume": np.ones_like(x) if volume is None else np.asarray(volume, float)}}
+
+
+def test_the_mean_curves_are_on_the_shortest_run_s_range_at_the_runs_spacing():
+    a = {"x": np.linspace(0, 0.4, 41), "stress_ratio": np.linspace(0, 0.4, 41), "volume": np.ones(41)}
+    b = {"x": np.linspace(0, 0.5, 26), "stress_ratio": 2 * np.linspace(0, 0.5, 26), "volume": np.linspace(1, 0.5, 26)}
+    x, m, v, each = ensemble.mean_curves([a, b], "biaxial")
+    assert x[0] == 0 and x[-1] == pytest.approx(0.4) and len(x) == 28  # 0.4 / 0.015 (the median spacing) = 26.7 -> 27 steps
+    np.testing.assert_allclose(m, 1.5 * x, atol=1e-12)  # linear curves interpolate exactly
+    np.testing.assert_allclose(v, 0.5 * (0 + x), atol=1e-12)  # volumetric strain 1 - V/V0: 0 and x
+    assert len(each) == 2
+
+
+def test_seeds_that_fail_alone_on_opposite_trends_meet_the_criterion_together():
+    """q/p = 0.5 + c (x - 0.3) with c = +0.5, -0.5, 0: the first two fail alone (slope 0.5 > 0.1),
+    their mean is flat at sin(30 deg), so the mean curves are critical over the whole test and each
+    seed's angle over it is asin(0.5 - 0.1 c)."""
+    x = np.linspace(0, 0.4, 201)
+    cs = (0.5, -0.5, 0.0)
+    cell = [run(k + 1, x, 0.5 + c * (x - 0.3), reached=(c == 0)) for k, c in enumerate(cs)]
+    alone = [strength.critical_state(x, r["history"]["stress_ratio"], np.zeros_like(x), "biaxial", **CRITERION)
+             for r in cell]
+    assert [a["critical_reached"] for a in alone] == [False, False, True]
+    got = ensemble.judge(cell)
+    assert got["reached"] and got["runs_reached"] == 1 and got["seeds"] == 3
+    assert got["window"] == pytest.approx([0.0, 0.4]) and got["mean_curve_friction_deg"] == pytest.approx(30.0)
+    want = [math.degrees(math.asin(0.5 - 0.1 * c)) for c in cs]
+    assert got["angle"]["mean"] == pytest.approx(np.mean(want)) and got["angle"]["n"] == 3
+    assert got["angle"]["sd"] == pytest.approx(np.std(want, ddof=1))
+
+
+def test_a_cell_still_dilating_on_its_mean_is_not_critical_and_gives_its_end_window():
+    x = np.linspace(0, 0.4, 201)
+    cell = [run(k, x, np.full_like(x, 0.4), volume=1 + 0.1 * x) for k in (1, 2)]  # dilating 0.1 a unit strain
+    got = ensemble.judge(cell)
+    assert not got["reached"] and "volume" in got["reason"] and got["window"] == pytest.approx([0.2, 0.4], abs=2e-3)
+    assert got["volume_slope"] == pytest.approx(-0.1, rel=1e-6) and got["dilatancy_deg"] > 1.0
+
+
+def test_one_sample_twice_and_mixed_criteria_are_refused():
+    x = np.linspace(0, 0.4, 41)
+    with pytest.raises(ValueError, match=r"seed\(s\) \[1\] twice"):
+        ensemble.judge([run(1, x, 0.4 + 0 * x, name="a"), run(1, x, 0.4 + 0 * x, name="b")])
+    other = run(2, x, 0.4 + 0 * x)
+    other["summary"]["critical_criterion"] = {**CRITERION, "span": 0.05}
+    with pytest.raises(ValueError, match="judged differently"):
+        ensemble.judge([run(1, x, 0.4 + 0 * x), other])
+
+
+def test_cells_group_by_scene_and_need_two_runs():
+    x = np.linspace(0, 0.4, 41)
+    rows = ensemble.cells([run(1, x, 0.4 + 0 * x), run(2, x, 0.4 + 0 * x), run(1, x, 0.4 + 0 * x, scene="biaxial")])
+    assert [(r["scene"], r["seeds"]) for r in rows] == [("periodic_biaxial", 2)]
+    assert "| periodic_biaxial | seed2_rhombus | 1600 | 2000 | 0.0002 | 2 | 0 | 0.400 | critical |" in ensemble.markdown(rows)
