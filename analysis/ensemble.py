@@ -16,7 +16,8 @@ This is evidence beside each run's own verdict, which stays what the headline ta
 must not hold one sample twice: two runs of one seed (the same sample loaded to 40 % and on to
 60 % in two studies) are refused.
 
-Writes ``DIR/ensemble.json``, ``ensemble.md`` and ``ensemble_provenance.json``.
+Writes ``DIR/ensemble.json``, ``ensemble.md``, ``fig_ensemble.png`` (each cell's seeds and their
+mean, the verdict's window shaded) and ``ensemble_provenance.json``.
 """
 from __future__ import annotations
 
@@ -31,7 +32,7 @@ from shapes import records
 
 from . import intervals, loading, runs, strength
 
-__all__ = ["mean_curves", "judge", "cells", "markdown", "main"]
+__all__ = ["mean_curves", "judge", "groups", "cells", "figure", "markdown", "main"]
 
 
 def mean_curves(histories: list[dict], kind: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[np.ndarray]]:
@@ -113,16 +114,50 @@ def judge(cell_runs: list[dict]) -> dict:
             "angle": intervals.mean_interval([float(loading.friction_deg(np.mean(e[inside]), kind)) for e in each])}
 
 
-def cells(loaded: list[dict]) -> list[dict]:
-    """:func:`judge` of every cell (scene, shape, confining stress, particles, inertial number:
-    :func:`analysis.runs.cell`) with at least two finished runs, in that order."""
-    groups: dict[tuple, list] = {}
+def groups(loaded: list[dict]) -> dict[tuple, list[dict]]:
+    """The finished runs of each cell (scene, shape, confining stress, particles, inertial number:
+    :func:`analysis.runs.cell`) that has at least two, in that order."""
+    out: dict[tuple, list] = {}
     for r in loaded:
         if r["summary"].get("status") == "done":
-            groups.setdefault((r["params"].get("scene", ""), *runs.cell(r)), []).append(r)
+            out.setdefault((r["params"].get("scene", ""), *runs.cell(r)), []).append(r)
+    return {k: g for k, g in sorted(out.items()) if len(g) >= 2}
+
+
+def cells(loaded: list[dict]) -> list[dict]:
+    """:func:`judge` of every cell of :func:`groups`."""
     return [{"scene": k[0], "shape": k[1], "confining_stress_pa": k[2], "particles": k[3], "inertial": k[4],
-             "runs": sorted(r["name"] for r in g), **judge(g)}
-            for k, g in sorted(groups.items()) if len(g) >= 2]
+             "runs": sorted(r["name"] for r in g), **judge(g)} for k, g in groups(loaded).items()]
+
+
+def figure(loaded: list[dict], rows: list[dict]):
+    """Per cell (a row of panels), q/p and the volumetric strain against x: each seed thin, their
+    mean thick, the window the verdict was taken over shaded (green: critical, grey: the end window)."""
+    from analysis.figures import plt  # matplotlib only where a figure is drawn
+    cellruns = list(groups(loaded).values())
+    fig, axes = plt.subplots(len(rows), 2, figsize=(11, 2.8 * len(rows)), squeeze=False)
+    for (ax_m, ax_v), row, g in zip(axes, rows, cellruns):
+        kind = runs.kind(g[0])
+        x, m, v, _ = mean_curves([r["history"] for r in g], kind)
+        for r in g:
+            h = r["history"]
+            ax_m.plot(h["x"], h["stress_ratio"], lw=0.5, alpha=0.5)
+            ax_v.plot(h["x"], strength.volume_column(h, kind), lw=0.5, alpha=0.5)
+        ax_m.plot(x, m, "k", lw=1.5, label="mean of the seeds")
+        ax_v.plot(x, v, "k", lw=1.5)
+        for ax in (ax_m, ax_v):
+            ax.axvspan(*row["window"], color="tab:green" if row["reached"] else "0.8", alpha=0.25, lw=0)
+        title = (f"{row['scene']} {row['shape']} {row['confining_stress_pa'] / 1e3:g} kPa n{row['particles']}, "
+                 f"{row['seeds']} seeds: " + ("critical" if row["reached"] else "not critical")
+                 + f" {intervals.pm(row['angle']['mean'], row['angle']['half_width'], 2)} deg")
+        ax_m.set(ylabel="mobilised ratio", title=title)
+        ax_m.title.set_fontsize(8)
+        ax_v.set(ylabel="volume measure (contraction +)")
+        ax_m.legend(fontsize=7)
+    for ax in axes[-1]:
+        ax.set_xlabel("loading variable x (axial strain)")
+    fig.tight_layout()
+    return fig
 
 
 def markdown(rows: list[dict]) -> str:
@@ -164,6 +199,7 @@ def main(argv=None) -> int:
         return 1 if failures else 0
     out = Path(a.out)
     records.write_json(out / "ensemble.json", {"cells": rows})
+    records.write_figure(out / "fig_ensemble.png", figure(loaded, rows), "analysis/ensemble.py")
     records.write_text(out / "ensemble.md", "# The critical state on the seeds' mean curves\n\n"
                        "Per cell, the mobilised ratio and the volume of its seeds averaged on a common grid of x and "
                        "judged by the runs' own critical-state criterion (analysis/ensemble.py); 'met alone': the runs "

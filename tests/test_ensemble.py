@@ -1,11 +1,13 @@
 """The critical state on the seeds' mean curves (analysis/ensemble.py), on constructed runs whose
 answers are known."""
+import json
 import math
 
 import numpy as np
 import pytest
 
 from analysis import ensemble, strength
+from shapes import records
 
 CRITERION = {"span": 0.2, "ratio_rate": 0.1, "volume_rate": strength.volume_rate_of(1.0, "biaxial")}
 
@@ -71,3 +73,26 @@ def test_cells_group_by_scene_and_need_two_runs():
     rows = ensemble.cells([run(1, x, 0.4 + 0 * x), run(2, x, 0.4 + 0 * x), run(1, x, 0.4 + 0 * x, scene="biaxial")])
     assert [(r["scene"], r["seeds"]) for r in rows] == [("periodic_biaxial", 2)]
     assert "| periodic_biaxial | seed2_rhombus | 1600 | 2000 | 0.0002 | 2 | 0 | 0.400 | critical |" in ensemble.markdown(rows)
+
+
+def test_main_writes_the_table_the_figure_and_refuses_one_sample_in_two_folders(tmp_path):
+    x = np.linspace(0, 0.4, 81)
+
+    def folder(root, seed, slope):
+        f = root / f"s{seed}"
+        f.mkdir(parents=True)
+        r = run(seed, x, 0.4 + slope * (x - 0.3))
+        records.write_json(f / "params.json", r["params"])
+        records.write_json(f / "summary.json", r["summary"])
+        records.write_csv(f / "history.csv", [{"x": a, "stress_ratio": b, "volume": 1.0}
+                                              for a, b in zip(x, r["history"]["stress_ratio"])])
+    for seed, slope in ((1, 0.4), (2, -0.4)):
+        folder(tmp_path / "a", seed, slope)
+    assert ensemble.main([str(tmp_path / "a"), "--out", str(tmp_path / "out")]) == 0
+    assert "| 0.400 | critical |" in (tmp_path / "out" / "ensemble.md").read_text()
+    got = json.loads((tmp_path / "out" / "ensemble.json").read_text())["cells"]
+    assert got[0]["reached"] and got[0]["seeds"] == 2
+    assert (tmp_path / "out" / "fig_ensemble.png").stat().st_size > 10_000
+    folder(tmp_path / "b", 1, 0.0)  # seed 1 again: the same sample in another study
+    assert ensemble.main([f"{tmp_path / 'a'},{tmp_path / 'b'}", "--out", str(tmp_path / "out2")]) == 2
+    assert not (tmp_path / "out2").exists()
