@@ -187,7 +187,10 @@ def steps(full: bool) -> list[Step]:
             Step("size_2d_periodic", [[sys.executable, "-m", "analysis.size", *CELL_SIZE_SERIES,
                                        "--out", "results/studies/size_2d_periodic"],
                                       [sys.executable, "-m", "analysis.seeds", ",".join(CELL_SIZE_SERIES), "--at", "2000",
-                                       "--half-width", "1", "--out", "results/studies/size_2d_periodic"]],
+                                       "--half-width", "1", "--out", "results/studies/size_2d_periodic"],
+                                      # and each size judged on its seeds' mean curves (analysis/ensemble.py)
+                                      [sys.executable, "-m", "analysis.ensemble", ",".join(CELL_SIZE_SERIES),
+                                       "--out", "results/studies/size_2d_periodic"]],
                  list(CELL_SIZE_SERIES), [], ["results/studies/size_2d_periodic"], 10, clean=False),
             Step("convergence", [["scripts/convergence-study"]], [LIB2D, OUTLINES],
                  [], ["results/numerics/error_vs_runtime.csv"],
