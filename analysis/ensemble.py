@@ -30,7 +30,7 @@ import numpy as np
 
 from shapes import records
 
-from . import intervals, loading, runs, strength
+from . import intervals, loading, runs, size, strength
 
 __all__ = ["mean_curves", "judge", "groups", "cells", "figure", "markdown", "main"]
 
@@ -177,21 +177,18 @@ def markdown(rows: list[dict]) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m analysis.ensemble", description=__doc__.splitlines()[0])
-    ap.add_argument("runs_dirs", help="folders of run folders, comma-separated (results/studies/<table>/runs)")
+    ap.add_argument("runs_dirs", help="folders of run folders of one scene, comma-separated (results/studies/<table>/runs; "
+                                      "analysis.size.load_series)")
     ap.add_argument("--out", required=True)
     a = ap.parse_args(argv)
     folders = [Path(p) for p in a.runs_dirs.split(",") if p]
     missing = [str(p) for p in folders if not p.is_dir()]
     if missing:
         ap.error(f"no such folder of run folders: {', '.join(missing)}")
-    loaded, failures = [], []
-    for f in folders:
-        good, bad = runs.load_each(f)
-        loaded += [{**r, "folder": f} for r in good]
-        failures += bad
     try:
+        loaded, failures, where = size.load_series([str(f) for f in folders])  # one scene, no run twice
         rows = cells(loaded)
-    except ValueError as err:
+    except (runs.RunError, ValueError) as err:
         print(f"ensemble: {err}", file=sys.stderr)
         return 2
     if not rows:
@@ -205,7 +202,7 @@ def main(argv=None) -> int:
                        "judged by the runs' own critical-state criterion (analysis/ensemble.py); 'met alone': the runs "
                        "that met it on their own curve; the angle is each seed's over the mean curves' critical window "
                        "(their end window where they are not critical), mean +- 95 % t-interval.\n\n" + markdown(rows))
-    used = [r["folder"] / r["name"] / f for r in loaded if r["summary"].get("status") == "done"
+    used = [w / f for r, w in zip(loaded, where) if r["summary"].get("status") == "done"
             for f in ("params.json", "summary.json", "history.csv")]
     records.write_json(out / "ensemble_provenance.json", records.provenance(used, {"runs_dirs": a.runs_dirs}))
     print(f"ensemble: {len(rows)} cells -> {out / 'ensemble.md'}")
