@@ -16,6 +16,11 @@ This is evidence beside each run's own verdict, which stays what the headline ta
 must not hold one sample twice: two runs of one seed (the same sample loaded to 40 % and on to
 60 % in two studies) are refused.
 
+Where one cell's shape, stress, rate and scene come at several sizes, :func:`size_steps` gives the
+change of that angle from each size to the next with the Welch interval of
+:func:`analysis.size.steps`, judged against the critical angle's size tolerance (1 degree) only
+where the mean curves are critical at both sizes.
+
 Writes ``DIR/ensemble.json``, ``ensemble.md``, ``fig_ensemble.png`` (each cell's seeds and their
 mean, the verdict's window shaded) and ``ensemble_provenance.json``.
 """
@@ -32,7 +37,7 @@ from shapes import records
 
 from . import intervals, loading, runs, size, strength
 
-__all__ = ["mean_curves", "judge", "groups", "cells", "figure", "markdown", "main"]
+__all__ = ["mean_curves", "judge", "groups", "cells", "size_steps", "steps_markdown", "figure", "markdown", "main"]
 
 
 def mean_curves(histories: list[dict], kind: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[np.ndarray]]:
@@ -130,6 +135,53 @@ def cells(loaded: list[dict]) -> list[dict]:
              "runs": sorted(r["name"] for r in g), **judge(g)} for k, g in groups(loaded).items()]
 
 
+def size_steps(rows: list[dict]) -> list[dict]:
+    """The change of the seeds' angle over the mean curves' window from each size to the next.
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`cells` output.
+
+    Returns
+    -------
+    list of dict
+        Per series (scene, shape, confining stress, inertial number) with two sizes or more, per
+        consecutive pair: those four keys, ``particles`` and ``particles_next``, ``change`` (next
+        minus this, degrees) and ``half_width`` (95 %, Welch: :func:`analysis.size.steps`),
+        ``both_critical`` (the mean curves critical at both sizes: else the change is of an end
+        window and judges nothing), ``tolerance_deg`` (the critical angle's,
+        :data:`analysis.size.TOLERANCE`) and ``verdict``: ``within`` (the whole interval inside
+        the tolerance), ``provisional`` (the mean change alone), ``outside``, or ``not judged``.
+    """
+    series: dict[tuple, list[dict]] = {}
+    for r in rows:
+        series.setdefault((r["scene"], r["shape"], r["confining_stress_pa"], r["inertial"]), []).append(r)
+    tol = size.TOLERANCE["critical_friction_deg"]
+    out = []
+    for (scene, shape, stress, inertial), g in sorted(series.items()):
+        g = sorted(g, key=lambda r: r["particles"])
+        for a, b, st in zip(g, g[1:], size.steps([{"particles": r["particles"], **r["angle"]} for r in g])):
+            both = a["reached"] and b["reached"]
+            verdict = ("not judged" if not both else "within" if abs(st["change"]) + st["half_width"] <= tol
+                       else "provisional" if abs(st["change"]) <= tol else "outside")
+            out.append({"scene": scene, "shape": shape, "confining_stress_pa": stress, "inertial": inertial, **st,
+                        "both_critical": both, "tolerance_deg": tol, "verdict": verdict})
+    return out
+
+
+def steps_markdown(steps: list[dict]) -> str:
+    """:func:`size_steps` as a Markdown table (degrees)."""
+    out = ["| scene | shape | stress (kPa) | N -> next | change (deg, 95 %) | measured on | tolerance | verdict |",
+           "|---|---|---|---|---|---|---|---|"]
+    for s in steps:
+        out.append(f"| {s['scene']} | {s['shape']} | {s['confining_stress_pa'] / 1e3:g} | {s['particles']} -> "
+                   f"{s['particles_next']} | {intervals.pm(s['change'], s['half_width'], 2)} | "
+                   f"{'critical windows' if s['both_critical'] else 'an end window (not critical at both sizes)'} | "
+                   f"{s['tolerance_deg']:g} | {s['verdict']} |")
+    return "\n".join(out) + "\n"
+
+
 def figure(loaded: list[dict], rows: list[dict]):
     """Per cell (a row of panels), q/p and the volumetric strain against x: each seed thin, their
     mean thick, the window the verdict was taken over shaded (green: critical, grey: the end window)."""
@@ -195,13 +247,17 @@ def main(argv=None) -> int:
         print(f"ensemble: no cell with two finished runs under {a.runs_dirs}; nothing written")
         return 1 if failures else 0
     out = Path(a.out)
-    records.write_json(out / "ensemble.json", {"cells": rows})
+    steps = size_steps(rows)
+    records.write_json(out / "ensemble.json", {"cells": rows, "size_steps": steps})
     records.write_figure(out / "fig_ensemble.png", figure(loaded, rows), "analysis/ensemble.py")
     records.write_text(out / "ensemble.md", "# The critical state on the seeds' mean curves\n\n"
                        "Per cell, the mobilised ratio and the volume of its seeds averaged on a common grid of x and "
                        "judged by the runs' own critical-state criterion (analysis/ensemble.py); 'met alone': the runs "
                        "that met it on their own curve; the angle is each seed's over the mean curves' critical window "
-                       "(their end window where they are not critical), mean +- 95 % t-interval.\n\n" + markdown(rows))
+                       "(their end window where they are not critical), mean +- 95 % t-interval.\n\n" + markdown(rows)
+                       + ("\n## From each size to the next\n\nThe change of that angle (Welch 95 % interval, "
+                          "analysis.size.steps), judged against the critical angle's size tolerance only where the "
+                          "mean curves are critical at both sizes.\n\n" + steps_markdown(steps) if steps else ""))
     used = [w / f for r, w in zip(loaded, where) if r["summary"].get("status") == "done"
             for f in ("params.json", "summary.json", "history.csv")]
     records.write_json(out / "ensemble_provenance.json", records.provenance(used, {"runs_dirs": a.runs_dirs}))

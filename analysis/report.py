@@ -191,6 +191,12 @@ def headlines(results: Path) -> dict[str, list[str]]:
             + ("critical " if c["reached"] else "not critical, end window ")
             + f"{intervals.pm(c['angle']['mean'], c['angle']['half_width'])} [{c['seeds']} seeds, {c['runs_reached']} met alone]"
             for c in d["cells"])]
+        judged = [s for s in d.get("size_steps", []) if s["both_critical"]]
+        if judged:  # the mean-curve angle's size steps where both sizes are critical
+            out["studies"][-1] += "; size steps of that angle: " + "; ".join(
+                f"{s['shape']} {s['confining_stress_pa'] / 1e3:g} kPa ({s['scene']}) {s['particles']} -> {s['particles_next']} "
+                f"{intervals.pm(s['change'], s['half_width'], signed=True)} ({s['verdict']}, tolerance {s['tolerance_deg']:g})"
+                for s in judged)
     # how many seeds the intervals need (analysis.seeds): the walled series' plan, and a scene's own beside its series
     for plan in [p for p in (results / "studies" / "seeds_plan.json",) if p.is_file()] + sorted(
             (results / "studies").glob("*/seeds_plan.json")):

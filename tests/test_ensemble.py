@@ -96,3 +96,29 @@ def test_main_writes_the_table_the_figure_and_refuses_one_sample_in_two_folders(
     folder(tmp_path / "b", 1, 0.0)  # seed 1 again: the same sample in another study
     assert ensemble.main([f"{tmp_path / 'a'},{tmp_path / 'b'}", "--out", str(tmp_path / "out2")]) == 2
     assert not (tmp_path / "out2").exists()
+
+
+def _cell(n, mean, sd, seeds=3, reached=True, shape="seed2_rhombus"):
+    return {"scene": "periodic_biaxial", "shape": shape, "confining_stress_pa": 1.6e6, "inertial": 2e-4,
+            "particles": n, "reached": reached, "angle": {"mean": mean, "sd": sd, "n": seeds}}
+
+
+def test_size_steps_take_welch_s_interval_and_judge_only_critical_pairs():
+    """Two sizes of three seeds each, sd s on both: the change's variance is 2 s^2 / 3 with Welch's
+    4 degrees of freedom (t = 2.776): s = 0.1 gives +-0.227 (within 1 degree with its interval),
+    s = 0.5 gives +-1.133 (the mean change 0.5 alone within: provisional); a pair whose smaller
+    size's mean curves are not critical is not judged; another shape is its own series."""
+    rows = [_cell(1600, 16.0, 0.1), _cell(2000, 16.5, 0.1), _cell(1600, 23.0, 0.5, shape="seed2_triangular"),
+            _cell(2000, 23.5, 0.5, shape="seed2_triangular"), _cell(3200, 23.6, 0.5, shape="seed2_triangular"),
+            _cell(800, 22.0, 1.0, reached=False, shape="seed2_triangular")]
+    got = ensemble.size_steps(rows)
+    assert [(s["shape"], s["particles"], s["particles_next"]) for s in got] == [
+        ("seed2_rhombus", 1600, 2000), ("seed2_triangular", 800, 1600), ("seed2_triangular", 1600, 2000),
+        ("seed2_triangular", 2000, 3200)]
+    rh, tri800, tri1600, _ = got
+    assert rh["change"] == pytest.approx(0.5) and rh["half_width"] == pytest.approx(2.7764 * math.sqrt(0.02 / 3), rel=1e-4)
+    assert rh["verdict"] == "within" and rh["both_critical"]
+    assert tri1600["half_width"] == pytest.approx(2.7764 * math.sqrt(0.5 / 3), rel=1e-4) and tri1600["verdict"] == "provisional"
+    assert tri800["verdict"] == "not judged" and not tri800["both_critical"] and tri800["change"] == pytest.approx(1.0)
+    assert "| periodic_biaxial | seed2_rhombus | 1600 | 1600 -> 2000 | 0.50 +- 0.23 | critical windows | 1 | within |" \
+        in ensemble.steps_markdown(got)

@@ -77,6 +77,22 @@ def test_the_cells_judged_on_their_seeds_mean_curves_are_listed(tmp_path):
     text = report.report(tmp_path)
     assert ("seed2_circular 1600 kPa n2000 I 0.0002 (periodic_biaxial): critical 16.1 +- 0.3 [6 seeds, 3 met alone]; "
             "seed2_circular 1600 kPa n800 I 0.0002 (periodic_biaxial): not critical, end window 16.1 +- 0.3") in text
+    assert "size steps" not in text  # none given
+
+
+def test_the_mean_curve_angle_s_size_steps_are_listed_where_both_sizes_are_critical(tmp_path):
+    study = tmp_path / "studies" / "cellstudy"
+    study.mkdir(parents=True)
+    cell = {"scene": "periodic_biaxial", "shape": "seed2_circular", "confining_stress_pa": 1.6e6, "particles": 2000,
+            "inertial": 2e-4, "seeds": 6, "runs_reached": 3, "reached": True, "angle": {"mean": 16.07, "half_width": 0.28}}
+    step = {"scene": "periodic_biaxial", "shape": "seed2_circular", "confining_stress_pa": 1.6e6, "particles": 1600,
+            "particles_next": 2000, "change": 0.516, "half_width": 0.29, "both_critical": True, "tolerance_deg": 1.0,
+            "verdict": "within"}
+    (study / "ensemble.json").write_text(json.dumps({"cells": [cell], "size_steps": [
+        step, {**step, "shape": "seed2_rhombus", "both_critical": False, "verdict": "not judged"}]}))
+    text = report.report(tmp_path)
+    assert ("size steps of that angle: seed2_circular 1600 kPa (periodic_biaxial) 1600 -> 2000 +0.5 +- 0.3 "
+            "(within, tolerance 1)") in text and "seed2_rhombus 1600 kPa (periodic_biaxial)" not in text
 
 
 def _strings(obj):
