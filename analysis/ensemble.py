@@ -13,8 +13,9 @@ state. Where it holds, the critical angle is given per seed over the mean's crit
 the seeds' 95 % t-interval (the end window's, never called critical, where it does not).
 
 This is evidence beside each run's own verdict, which stays what the headline tables use. A cell
-must not hold one sample twice: two runs of one seed (the same sample loaded to 40 % and on to
-60 % in two studies) are refused.
+must not hold one sample twice: two runs of one seed are refused, except that where one run
+continues the other (the same sample taken on from 40 % to 60 % by another table) the continuation
+is kept in its place (:func:`analysis.size.load_series`).
 
 Where one cell's shape, stress, rate and scene come at several sizes, :func:`size_steps` gives the
 change of that angle from each size to the next with the Welch interval of

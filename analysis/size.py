@@ -297,6 +297,13 @@ def load_series(folders: list[str]) -> tuple[list[dict], list[dict], list[Path]]
     analysis.runs.RunError
         The folders hold runs of more than one scene (walls and a periodic cell are two series), or
         two runs of one name (the same line collected twice); the message names them and the fix.
+
+    Notes
+    -----
+    One exception to the second: where a run continues the other (its ``continues`` parameter
+    names the other's ``table``: the same sample taken on to a longer loading,
+    ``yade_cases/runfolder.take_over``), the continuation is kept in its place, so a series can take
+    each sample at its longest loading.
     """
     loaded, failures, where = [], [], []
     for folder in folders:
@@ -308,12 +315,24 @@ def load_series(folders: list[str]) -> tuple[list[dict], list[dict], list[Path]]
     if len(scenes) > 1:
         raise runs.RunError(f"{', '.join(folders)} hold runs of the scenes {', '.join(scenes)}: a size series is of one "
                             "scene; give the folders of one scene")
-    seen: dict[str, Path] = {}
-    for r, f in zip(loaded, where):
-        if r["name"] in seen:
-            raise runs.RunError(f"the run {r['name']} is in both {seen[r['name']].parent} and {f.parent}: give one of them")
-        seen[r["name"]] = f
-    return loaded, failures, where
+    kept: dict[str, int] = {}
+    for i, r in enumerate(loaded):
+        j = kept.get(r["name"])
+        if j is None:
+            kept[r["name"]] = i
+        elif _continues(r, loaded[j]) or _continues(loaded[j], r):
+            kept[r["name"]] = i if _continues(r, loaded[j]) else j
+        else:
+            raise runs.RunError(f"the run {r['name']} is in both {where[j].parent} and {where[i].parent} and neither "
+                                "continues the other: give one of them")
+    keep = sorted(kept.values())
+    return [loaded[i] for i in keep], failures, [where[i] for i in keep]
+
+
+def _continues(run: dict, other: dict) -> bool:
+    """Whether ``run`` is ``other``'s sample taken on by another table (its ``continues``)."""
+    cont = run["params"].get("continues")
+    return bool(cont) and cont == other["params"].get("table")
 
 
 def main(argv=None) -> int:

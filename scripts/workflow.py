@@ -49,8 +49,10 @@ LIB2D, SEA = "results/clumps/library_2d/seed2_*.npz", "results/clumps/library_3d
 SIZE_SERIES = ("results/studies/size_2d/runs", "results/studies/size_3d/runs")
 #: the run folders of the loading-rate series at 1600 discs (analysis/rate.py --runs): 2e-4 in the size series
 RATE_SERIES = ("results/studies/size_2d/runs", "results/studies/rate_2d/runs")
-#: the periodic cell's sizes, over the studies that ran the cell (one scene: analysis.size refuses a mix)
-CELL_SIZE_SERIES = ("results/studies/walls_vs_periodic/runs", "results/studies/seed2_paper_periodic_biaxial/runs")
+#: the periodic cell's sizes, over the studies that ran the cell (one scene: analysis.size refuses a mix); a sample
+#: taken on to 60 % (strain_length_periodic) counts at its longest loading (analysis.size.load_series)
+CELL_SIZE_SERIES = ("results/studies/walls_vs_periodic/runs", "results/studies/seed2_paper_periodic_biaxial/runs",
+                    "results/studies/strain_length_periodic/runs")
 #: walls_vs_periodic's hours: its n = 800 lines 2.4 h (size_2d's 10.5 h by particle-steps, those
 #: lines 4800 / 36000 of them, times 1.7, the periodic cell's cost per particle-step over the walls'),
 #: its n = 1600 lines about 4 h on 2 cores (scripts/study-chunk --status calibrated on the n = 800 ones)
@@ -182,7 +184,7 @@ def steps(full: bool) -> list[Step]:
                                                                      "fig_scenes.png", "scenes_provenance.json")],
                  10, clean=False),
             # the periodic cell's size series over the studies that ran it: walls_vs_periodic's 800 and 1600, the
-            # paper table's 2000 (analysis/size.py over both run folders)
+            # paper table's 2000, its rhombus samples at 60 % where taken on (analysis/size.py over the run folders)
             # and the seeds its scatter asks for at the paper size (one series: the folders joined by a comma)
             Step("size_2d_periodic", [[sys.executable, "-m", "analysis.size", *CELL_SIZE_SERIES,
                                        "--out", "results/studies/size_2d_periodic"],

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from analysis import intervals, size
+from analysis import intervals, runs, size
 
 
 def series(phi_inf, c, sizes, seeds, sd, seed=0):
@@ -181,3 +181,29 @@ def test_a_series_over_two_studies_joins_its_sizes_and_refuses_two_scenes_or_one
     put("c", "n1600_s1", 1600, 27.0)
     assert size.main([str(tmp_path / "a" / "runs"), str(tmp_path / "c" / "runs"), "--out", str(tmp_path / "twice")]) == 2
     assert "in both" in capsys.readouterr().err and not (tmp_path / "twice").exists()
+
+
+def test_a_run_continued_by_another_table_is_taken_at_its_longest_loading(tmp_path):
+    """The same sample in two folders, one run taking the other on (its ``continues`` names the
+    other's table): the continuation is kept in its place, whichever folder comes first; a second
+    run of one name that continues nothing is still refused."""
+    import json
+
+    def put(folder, name, table, strain, peak, continues=None):
+        f = tmp_path / folder / name
+        f.mkdir(parents=True)
+        params = {"scene": "periodic_biaxial", "kind": "biaxial", "shape": "seed2_rhombus", "seed": 1, "n": 2000,
+                  "table": table, "strain": strain, **({"continues": continues} if continues else {})}
+        (f / "params.json").write_text(json.dumps(params))
+        (f / "summary.json").write_text(json.dumps({"status": "done", "n_particles": 2000, "peak_friction_deg": peak}))
+        (f / "history.csv").write_text("x,stress_ratio,eps_v\n0,0,0\n")
+    put("short", "s1", "paper", 0.4, 41.0)
+    put("short", "s2", "paper", 0.4, 40.0)
+    put("long", "s1", "longer", 0.6, 41.0, continues="paper")
+    for order in (["short", "long"], ["long", "short"]):
+        loaded, _, where = size.load_series([str(tmp_path / f) for f in order])
+        assert sorted((r["name"], r["params"]["strain"]) for r in loaded) == [("s1", 0.6), ("s2", 0.4)]
+        assert sorted(w.relative_to(tmp_path).as_posix() for w in where) == ["long/s1", "short/s2"]
+    put("other", "s1", "another", 0.6, 41.0)
+    with pytest.raises(runs.RunError, match="neither continues the other"):
+        size.load_series([str(tmp_path / "short"), str(tmp_path / "other")])
