@@ -1,7 +1,9 @@
 """Localisation maps: the deviatoric strain accumulated from the peak snapshot to the last one (and
 the particle rotations), the shear band detected in it with its inclination and thickness (95 %
 intervals) or none, and the inclinations beside the Mohr-Coulomb (45 + phi/2) and Roscoe (45 +
-psi/2) orientations of the peak friction and dilatancy angles."""
+psi/2) orientations of the peak friction and dilatancy angles; per cell of two runs or more, the
+seeds' mean band with its 95 % t-interval and its paired differences from the two orientations
+(a last row of the panel and of the data)."""
 import math
 import sys
 import textwrap
@@ -10,7 +12,7 @@ import numpy as np
 
 from . import localisation, snapshot
 from .figures import label, main, plt
-from .runs import kind
+from .runs import cell, kind
 
 #: The scenes whose studies get this figure (scripts/figures, the workflow, the README).
 SCENES = ("biaxial", "periodic_biaxial", "direct_shear")
@@ -83,6 +85,35 @@ def _fmt(v, ci, unit="", scale=1.0, digits=0):
     return f"{v / scale:.{digits}f} [{ci[0] / scale:.{digits}f}, {ci[1] / scale:.{digits}f}]{unit}"
 
 
+def seeds_means(study, results: list[dict]) -> list[dict]:
+    """Per cell (:func:`analysis.runs.cell`) of two runs or more, a row of the figure's data for the
+    seeds' mean band (:func:`analysis.localisation.across_seeds`): the columns of the runs' rows
+    where they apply (the interval is the seeds' 95 % t-interval), the paired differences from the
+    Mohr-Coulomb and Roscoe orientations with their half-widths, and in ``reason`` the same in words."""
+    cells: dict[tuple, list[dict]] = {}
+    for r, row in zip(study, results):
+        cells.setdefault(cell(r), []).append(row)
+    out = []
+    for (shape, stress, n, _), g in cells.items():
+        if len(g) < 2:
+            continue
+        col = {k: [row[k] for row in g] for k in ("inclination_deg", "thickness_over_d50", "mohr_coulomb_deg", "roscoe_deg")}
+        a = localisation.across_seeds(col["inclination_deg"], col["thickness_over_d50"], col["mohr_coulomb_deg"],
+                                      col["roscoe_deg"])
+        inc, th, dmc, dro = a["inclination_deg"], a["thickness"], a["minus_mohr_coulomb"], a["minus_roscoe"]
+        words = (f"{a['bands']} bands of {a['runs']} runs, inclination {inc['mean']:.1f} +- {inc['half_width']:.1f} deg, "
+                 f"{th['mean']:.1f} +- {th['half_width']:.1f} d50; minus Mohr-Coulomb {dmc['mean']:+.1f} +- "
+                 f"{dmc['half_width']:.1f}, minus Roscoe {dro['mean']:+.1f} +- {dro['half_width']:.1f} (95 %, seeds)")
+        out.append({"run": f"seeds' mean: {shape} {stress / 1e3:g} kPa n{n}", "band": a["bands"] >= 2, "reason": words,
+                    "inclination_deg": inc["mean"], "inclination_low": inc["low"], "inclination_high": inc["high"],
+                    "thickness_over_d50": th["mean"], "thickness_low_over_d50": th["low"],
+                    "thickness_high_over_d50": th["high"], "mohr_coulomb_deg": a["mohr_coulomb_deg"],
+                    "roscoe_deg": a["roscoe_deg"], "minus_mohr_coulomb_deg": dmc["mean"],
+                    "minus_mohr_coulomb_half_width": dmc["half_width"], "minus_roscoe_deg": dro["mean"],
+                    "minus_roscoe_half_width": dro["half_width"]})
+    return out
+
+
 def build(study):
     n = len(study)
     cols = min(4, n)
@@ -133,8 +164,15 @@ def build(study):
                      "band_fraction": band.get("band_fraction", math.nan),
                      "peak_friction_deg": phi, "dilation_deg": psi,
                      "mohr_coulomb_deg": mc if biax else math.nan, "roscoe_deg": ro if biax else math.nan,
+                     # this run's band against the two orientations (the seeds' mean rows give half-widths)
+                     "minus_mohr_coulomb_deg": band.get("inclination_deg", math.nan) - mc if biax else math.nan,
+                     "minus_mohr_coulomb_half_width": math.nan,
+                     "minus_roscoe_deg": band.get("inclination_deg", math.nan) - ro if biax else math.nan,
+                     "minus_roscoe_half_width": math.nan,
                      "mean_strain": float(np.nanmean(e)), "mean_abs_rotation": float(np.mean(np.abs(rot)))})
         results.append(rows[-1])
+    means = seeds_means(study, results)
+    rows += means
     ax = fig.add_subplot(grid[nrows - 1, :])  # the inclinations beside the two orientations
     y = np.arange(len(results))
     for yi, row in zip(y, results):
@@ -146,9 +184,18 @@ def build(study):
             ax.text(45, yi, "no band", fontsize=6, va="center", ha="center", color="0.4")
         ax.plot(row["mohr_coulomb_deg"], yi, "v", color="C3", label="45 + phi/2 (Mohr-Coulomb)" if yi == 0 else None)
         ax.plot(row["roscoe_deg"], yi, "^", color="C0", label="45 + psi/2 (Roscoe)" if yi == 0 else None)
-    ax.set_yticks(y, [row["run"] for row in results], fontsize=6)
+    for yi, row in zip(range(len(results), len(results) + len(means)), means):
+        if row["band"]:
+            ax.errorbar(row["inclination_deg"], yi, xerr=[[row["inclination_deg"] - row["inclination_low"]],
+                                                          [row["inclination_high"] - row["inclination_deg"]]],
+                        fmt="s", color="C2", ms=5, capsize=3, label="seeds' mean (95 % t-interval)" if yi == len(results) else None)
+        ax.plot(row["mohr_coulomb_deg"], yi, "v", color="C3")
+        ax.plot(row["roscoe_deg"], yi, "^", color="C0")
+    ax.set_yticks(range(len(results) + len(means)), [row["run"] for row in results + means], fontsize=6)
     ax.set_xlim(0, 90)
-    ax.set_ylim(-0.5, len(results) - 0.5)
+    ax.set_ylim(-0.5, len(results) + len(means) - 0.5)
+    if means:
+        ax.set_title("; ".join(f"{m['run']}: {m['reason']}" for m in means), fontsize=6)
     ax.set_xlabel("inclination from the plane normal to the axial axis (deg)")
     ax.legend(fontsize=6, loc="upper left")  # the bands and bounds lie at 45-90 degrees
     fig.tight_layout()

@@ -40,6 +40,8 @@ import numpy as np
 from scipy import optimize, special
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
+from . import intervals
+
 
 def displacement_gradient(x0: np.ndarray, x1: np.ndarray, radius: float, dim: int) -> np.ndarray:
     """Per-particle displacement gradient, (P, dim, dim); NaN where fewer than dim + 1 neighbours.
@@ -198,6 +200,39 @@ def roscoe_deg(psi_deg):
         Inclination (degrees).
     """
     return mohr_coulomb_deg(psi_deg)  # the same form, the angle it takes differs
+
+
+def across_seeds(inclination_deg, thickness, mohr_coulomb, roscoe) -> dict:
+    """The band of one cell over its seeds: each run's band one sample, with the seeds' t-interval.
+
+    Parameters
+    ----------
+    inclination_deg, thickness, mohr_coulomb, roscoe : (n,) array_like
+        Per run of the cell: its band's inclination (degrees; NaN where no band was found), its
+        thickness (any length unit, NaN likewise) and its own Mohr-Coulomb and Roscoe orientations
+        (degrees, from its peak friction and dilatancy angles).
+
+    Returns
+    -------
+    dict
+        ``runs`` (n), ``bands`` (those with a band: the rest are left out, so the intervals are of
+        the runs that localised), ``inclination_deg`` and ``thickness``
+        (:func:`analysis.intervals.mean_interval`), ``mohr_coulomb_deg`` and ``roscoe_deg`` (their
+        means over the runs with a band) and ``minus_mohr_coulomb`` and ``minus_roscoe``
+        (:func:`analysis.intervals.paired_difference` of inclination minus each orientation, run by
+        run: the band is told apart from an orientation only where that interval excludes zero).
+    """
+    inc, th = np.asarray(inclination_deg, float), np.asarray(thickness, float)
+    mc, ro = np.asarray(mohr_coulomb, float), np.asarray(roscoe, float)
+    if not inc.shape == th.shape == mc.shape == ro.shape or inc.ndim != 1:
+        raise ValueError(f"per-run arrays of different shapes: {inc.shape}, {th.shape}, {mc.shape}, {ro.shape}")
+    band = np.isfinite(inc)
+    return {"runs": int(inc.size), "bands": int(band.sum()),
+            "inclination_deg": intervals.mean_interval(inc[band]), "thickness": intervals.mean_interval(th[band]),
+            "mohr_coulomb_deg": float(np.mean(mc[band])) if band.any() else math.nan,
+            "roscoe_deg": float(np.mean(ro[band])) if band.any() else math.nan,
+            "minus_mohr_coulomb": intervals.paired_difference(inc[band], mc[band]),
+            "minus_roscoe": intervals.paired_difference(inc[band], ro[band])}
 
 
 def _axes(dim: int, axial: int) -> tuple[int, ...]:

@@ -144,6 +144,10 @@ def test_interior_leaves_out_the_particles_near_the_boundary():
     assert inside.any() and not inside[(x < 2.0).any(axis=1) | (x > 17.0).any(axis=1)].any()
 
 
+PARAMS = {"dim": 2, "d50": 1.0, "kind": "biaxial", "scene": "periodic_biaxial", "shape": "seed2_rhombus",
+          "confining_stress_pa": 1.6e6, "seed": 1}
+
+
 def test_the_figure_draws_a_constructed_band_beside_the_two_orientations(monkeypatch):
     from analysis import fig_localisation
     x0, x1 = banded_2d(55.0)
@@ -152,12 +156,51 @@ def test_the_figure_draws_a_constructed_band_beside_the_two_orientations(monkeyp
     data = {"x": x0, "strain": e, "rotation": np.zeros(len(x0)), "from": "snap_002.npz", "to": "snap_010.npz",
             "strain_from": 0.03, "strain_to": 0.3, "dim": 2, "d50": 1.0, "axial": 1}
     monkeypatch.setattr(fig_localisation, "band_of_run", lambda r: (band, data))
-    runs = [{"name": "banded", "params": {"dim": 2, "d50": 1.0, "kind": "biaxial"},
-             "summary": {"peak_friction_deg": 30.0, "dilation_deg": 10.0}}]
+    runs = [{"name": "banded", "params": PARAMS, "summary": {"peak_friction_deg": 30.0, "dilation_deg": 10.0}}]
     fig, rows = fig_localisation.build(runs)
-    (row,) = rows
+    (row,) = rows  # one run: no seeds' mean
     assert row["band"] and row["inclination_deg"] == pytest.approx(55.0, abs=1.0)
     assert row["inclination_low"] <= row["inclination_deg"] <= row["inclination_high"]
     assert row["thickness_over_d50"] == pytest.approx(6.0, rel=0.1)
     assert row["mohr_coulomb_deg"] == 60.0 and row["roscoe_deg"] == 50.0
     assert fig_localisation.peak_snapshot(np.array([0.0, 0.015, 0.03, 0.045]), 0.029) == 2
+
+
+def test_a_cell_s_band_over_its_seeds_takes_the_t_interval_of_the_runs_that_localised():
+    """Bands at 60, 64 and 68 degrees, 6, 8 and 10 thick, and a run without a band: the mean of the
+    three (64, sd 4, t(2) 4.303: +-9.94), the no-band run left out; Mohr-Coulomb at 65, 66, 64 gives
+    the paired differences -5, -2, +4: mean -1, sd sqrt(21)."""
+    got = localisation.across_seeds([60.0, 64.0, math.nan, 68.0], [6.0, 8.0, math.nan, 10.0],
+                                    [65.0, 66.0, 70.0, 64.0], [50.0, 50.0, 50.0, 50.0])
+    assert (got["runs"], got["bands"]) == (4, 3)
+    assert got["inclination_deg"]["mean"] == pytest.approx(64.0) and got["inclination_deg"]["n"] == 3
+    assert got["inclination_deg"]["half_width"] == pytest.approx(4.3027 * 4.0 / math.sqrt(3), rel=1e-4)
+    assert got["thickness"]["mean"] == pytest.approx(8.0) and got["mohr_coulomb_deg"] == pytest.approx(65.0)
+    assert got["minus_mohr_coulomb"]["mean"] == pytest.approx(-1.0)
+    assert got["minus_mohr_coulomb"]["sd"] == pytest.approx(math.sqrt(21.0))
+    assert got["minus_roscoe"]["mean"] == pytest.approx(14.0) and got["minus_roscoe"]["sd"] == pytest.approx(4.0)
+    with pytest.raises(ValueError, match="different shapes"):
+        localisation.across_seeds([60.0], [6.0, 8.0], [65.0], [50.0])
+
+
+def test_the_figure_adds_the_seeds_mean_band_of_a_cell(monkeypatch):
+    from analysis import fig_localisation
+    bands = {1: {"band": True, "inclination_deg": 60.0, "inclination_ci": [55.0, 65.0], "thickness": 6.0,
+                 "thickness_ci": [5.0, 7.0], "normal": [0.0, 1.0], "centre": [0.005, 0.005]},
+             2: {"band": True, "inclination_deg": 66.0, "inclination_ci": [60.0, 70.0], "thickness": 8.0,
+                 "thickness_ci": [7.0, 9.0], "normal": [0.0, 1.0], "centre": [0.005, 0.005]},
+             3: {"band": False, "reason": "no band"}}
+    x = grid(10)
+    data = {"x": x, "strain": np.ones(len(x)), "rotation": np.zeros(len(x)), "from": "snap_002.npz",
+            "to": "snap_010.npz", "strain_from": 0.03, "strain_to": 0.3, "dim": 2, "d50": 1.0, "axial": 1}
+    monkeypatch.setattr(fig_localisation, "band_of_run", lambda r: (bands[r["params"]["seed"]], data))
+    runs = [{"name": f"s{k}", "params": {**PARAMS, "seed": k},
+             "summary": {"peak_friction_deg": 40.0, "dilation_deg": 16.0, "n_particles": 2000}} for k in (1, 2, 3)]
+    fig, rows = fig_localisation.build(runs)
+    assert [r["run"] for r in rows] == ["s1", "s2", "s3", "seeds' mean: seed2_rhombus 1600 kPa n2000"]
+    mean = rows[-1]
+    assert mean["inclination_deg"] == pytest.approx(63.0) and mean["thickness_over_d50"] == pytest.approx(7.0)
+    hw = 12.706 * math.sqrt(18.0) / math.sqrt(2)  # two bands, sd sqrt(18), t(1)
+    assert mean["inclination_high"] - mean["inclination_deg"] == pytest.approx(hw, rel=1e-3)
+    assert mean["minus_mohr_coulomb_deg"] == pytest.approx(-2.0) and mean["minus_roscoe_deg"] == pytest.approx(10.0)
+    assert "2 bands of 3 runs" in mean["reason"] and rows[0]["minus_mohr_coulomb_deg"] == pytest.approx(-5.0)
