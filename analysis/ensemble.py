@@ -164,8 +164,7 @@ def size_steps(rows: list[dict]) -> list[dict]:
         g = sorted(g, key=lambda r: r["particles"])
         for a, b, st in zip(g, g[1:], size.steps([{"particles": r["particles"], **r["angle"]} for r in g])):
             both = a["reached"] and b["reached"]
-            verdict = ("not judged" if not both else "within" if abs(st["change"]) + st["half_width"] <= tol
-                       else "provisional" if abs(st["change"]) <= tol else "outside")
+            verdict = size.step_verdict(st, tol) if both else "not judged"
             out.append({"scene": scene, "shape": shape, "confining_stress_pa": stress, "inertial": inertial, **st,
                         "both_critical": both, "tolerance_deg": tol, "verdict": verdict})
     return out

@@ -102,8 +102,10 @@ def seeds_means(study, results: list[dict]) -> list[dict]:
                                       col["roscoe_deg"])
         inc, th, dmc, dro = a["inclination_deg"], a["thickness"], a["minus_mohr_coulomb"], a["minus_roscoe"]
         words = (f"{a['bands']} bands of {a['runs']} runs, inclination {inc['mean']:.1f} +- {inc['half_width']:.1f} deg, "
-                 f"{th['mean']:.1f} +- {th['half_width']:.1f} d50; minus Mohr-Coulomb {dmc['mean']:+.1f} +- "
-                 f"{dmc['half_width']:.1f}, minus Roscoe {dro['mean']:+.1f} +- {dro['half_width']:.1f} (95 %, seeds)")
+                 f"{th['mean']:.1f} +- {th['half_width']:.1f} d50"
+                 + (f"; minus Mohr-Coulomb {dmc['mean']:+.1f} +- {dmc['half_width']:.1f}, minus Roscoe "
+                    f"{dro['mean']:+.1f} +- {dro['half_width']:.1f}" if math.isfinite(dmc["mean"]) else "")
+                 + " (95 %, seeds)")
         out.append({"run": f"seeds' mean: {shape} {stress / 1e3:g} kPa n{n}", "band": a["bands"] >= 2, "reason": words,
                     "inclination_deg": inc["mean"], "inclination_low": inc["low"], "inclination_high": inc["high"],
                     "thickness_over_d50": th["mean"], "thickness_low_over_d50": th["low"],

@@ -36,7 +36,7 @@ from shapes import records
 from . import intervals, runs
 from .intervals import number
 
-__all__ = ["TOLERANCE", "by_size", "steps", "extrapolate", "study_size", "rows_of", "label", "load_series", "main"]
+__all__ = ["TOLERANCE", "by_size", "steps", "step_verdict", "extrapolate", "study_size", "rows_of", "label", "load_series", "main"]
 
 #: Largest change to the next size for a converged size (degrees): the angles the verdict is on.
 TOLERANCE = {"peak_friction_deg": 0.5, "critical_friction_deg": 1.0}
@@ -142,6 +142,14 @@ def extrapolate(cells: list[dict], dim: int = 2) -> dict:
             "slope": float(coef[1]), "sizes": len(ok), "dof": dof, "misfit": chi2}
 
 
+def step_verdict(step: dict, tolerance: float) -> str:
+    """A size step against its tolerance (degrees): ``within`` (the whole 95 % interval of the change
+    inside it), ``provisional`` (the mean change alone) or ``outside``. ``step``: a :func:`steps` row."""
+    if abs(step["change"]) + step["half_width"] <= tolerance:
+        return "within"
+    return "provisional" if abs(step["change"]) <= tolerance else "outside"
+
+
 def study_size(rows: list[dict], outputs=OUTPUTS, tolerance: dict | None = None, dim: int = 2) -> dict:
     """The size verdict for each output and for all together.
 
@@ -172,8 +180,8 @@ def study_size(rows: list[dict], outputs=OUTPUTS, tolerance: dict | None = None,
         st = steps(cells)
         tol = {**TOLERANCE, **END_TOLERANCE, **(tolerance or {})}[o]
         out[o] = {"cells": cells, "steps": st, "extrapolation": extrapolate(cells, dim), "tolerance_deg": tol,
-                  "converged_at": next((s["particles"] for s in st if abs(s["change"]) + s["half_width"] <= tol), None),
-                  "provisional_at": next((s["particles"] for s in st if abs(s["change"]) <= tol), None)}
+                  "converged_at": next((s["particles"] for s in st if step_verdict(s, tol) == "within"), None),
+                  "provisional_at": next((s["particles"] for s in st if step_verdict(s, tol) != "outside"), None)}
     sizes = [out[o]["converged_at"] for o in outputs if o in TOLERANCE]
     out["converged_at"] = max(sizes) if all(s is not None for s in sizes) else None
     return out
