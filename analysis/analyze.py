@@ -178,9 +178,7 @@ def analyze_run(folder: str | Path) -> tuple[list[dict], dict]:
     """
     folder = Path(folder)
     run = runs.load(folder)
-    snaps = sorted(folder.glob("snap_*.npz"))
-    if not snaps:
-        raise runs.RunError(f"{folder}: no snapshots (snap_XXX.npz); the run wrote none")
+    snaps = snapshot.files(folder)
     dim, mu, d50 = dimension(run), float(run["params"]["mu"]), float(run["params"]["d50"])
     h = run["history"]
     x_hist = h["x"]

@@ -35,4 +35,4 @@ def build(study):
 
 
 if __name__ == "__main__":
-    sys.exit(main("force_pdf", __doc__, build))
+    sys.exit(main("force_pdf", __doc__, build, snapshots=True))

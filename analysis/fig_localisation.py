@@ -40,7 +40,7 @@ def band_of_run(r: dict) -> tuple[dict, dict]:
         ``to`` (snapshot names), ``strain_from`` / ``strain_to`` (loading variable), ``dim``,
         ``d50`` (m) and ``axial``.
     """
-    snaps = sorted(r["folder"].glob("snap_*.npz"))
+    snapshot.files(r["folder"])  # none (a collected copy): the error says where they are
     names = [str(s) for s in r["analysis"]["snapshot"]]
     strains = np.asarray(r["analysis"]["strain"], float)
     k = peak_snapshot(strains, float(r["summary"]["peak_at"]))
@@ -48,8 +48,7 @@ def band_of_run(r: dict) -> tuple[dict, dict]:
     axial = 1 if kind(r) == "biaxial" else 2  # the biaxial axial axis is y, direct shear's vertical z
     data = {"from": names[k], "to": names[-1], "strain_from": float(strains[k]), "strain_to": float(strains[-1]),
             "dim": dim, "d50": d50, "axial": axial}
-    by_name = {s.name: s for s in snaps}
-    d0, d1 = snapshot.load(by_name[names[k]]), snapshot.load(by_name[names[-1]])
+    d0, d1 = snapshot.load(r["folder"] / names[k]), snapshot.load(r["folder"] / names[-1])
     try:
         band, field = localisation.band_between(d0, d1, dim, d50, axial)
     except ValueError as err:
@@ -205,4 +204,4 @@ def build(study):
 
 
 if __name__ == "__main__":
-    sys.exit(main("localisation", __doc__, build))
+    sys.exit(main("localisation", __doc__, build, snapshots=True))

@@ -26,7 +26,7 @@ def build(study):
         top2.plot(a["strain"], a["strong_fraction"], lw=1)
         rows += [{"run": r["name"], "strain": s, "strong_deviatoric_share": q, "strong_fraction": f}
                  for s, q, f in zip(a["strain"], a["strong_deviatoric_share"], a["strong_fraction"])]
-        d = snapshot.load(sorted(r["folder"].glob("snap_*.npz"))[-1])
+        d = snapshot.load(snapshot.files(r["folder"])[-1])
         cs = contacts.merged(contacts.per_member(d))
         pos = {int(p): x for p, x in zip(d["particle_id"], d["particle_pos"])}
         seg = np.array([[pos[int(i)][:2], pos[int(j)][:2]] for i, j in cs["pairs"]])
@@ -46,4 +46,4 @@ def build(study):
 
 
 if __name__ == "__main__":
-    sys.exit(main("strong_network", __doc__, build))
+    sys.exit(main("strong_network", __doc__, build, snapshots=True))

@@ -31,7 +31,7 @@ import numpy as np  # noqa: E402
 
 from shapes import records  # noqa: E402
 
-from . import runs  # noqa: E402
+from . import runs, snapshot  # noqa: E402
 
 
 FOLDER = Path(__file__).resolve().parent
@@ -218,15 +218,24 @@ def inputs_of(study: list[dict], extra=()) -> list[Path]:
     return files + [Path(p) for p in extra]
 
 
-def main(name: str, doc: str, build, argv=None, extra_inputs=()) -> int:
-    """Parse ``TABLE_DIR --out DIR``, call ``build(study) -> (figure, rows)``, write the outputs."""
+def main(name: str, doc: str, build, argv=None, extra_inputs=(), snapshots: bool = False) -> int:
+    """Parse ``TABLE_DIR --out DIR``, call ``build(study) -> (figure, rows)``, write the outputs.
+    ``snapshots``: the figure reads the runs' snapshots, so every run folder must hold them (checked
+    before any work: a collected copy under ``results/studies/*/runs`` has none). A bad input is
+    named on stderr with its fix, exit status 2, nothing written."""
     ap = argparse.ArgumentParser(prog=f"python -m analysis.fig_{name}", description=doc.splitlines()[0])
     ap.add_argument("table_dir")
     ap.add_argument("--out", required=True)
     ap.add_argument("--only", default=None, metavar="REGEX", help="the runs whose folder name matches REGEX")
     a = ap.parse_args(argv)
-    study = load_study(a.table_dir, a.only)
-    fig, rows = build(study)
+    try:
+        study = load_study(a.table_dir, a.only)
+        for r in study if snapshots else ():
+            snapshot.files(r["folder"])
+        fig, rows = build(study)
+    except (runs.RunError, snapshot.SnapshotError) as err:
+        print(f"fig_{name}: {err}", file=sys.stderr)
+        return 2
     out = Path(a.out)
     png = records.write_figure(out / f"fig_{name}.png", fig, f"analysis/fig_{name}.py")
     table = records.write_csv(out / f"fig_{name}.csv", rows)

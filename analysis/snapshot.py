@@ -50,6 +50,33 @@ class SnapshotError(ValueError):
     """A snapshot that is missing, of another schema, or inconsistent (names the file and the field)."""
 
 
+def files(folder: str | Path) -> list[Path]:
+    """A run folder's snapshots, in the order they were written.
+
+    Parameters
+    ----------
+    folder : str or pathlib.Path
+        A run folder.
+
+    Returns
+    -------
+    list of pathlib.Path
+        Its ``snap_XXX.npz`` files, sorted (at least one).
+
+    Raises
+    ------
+    SnapshotError
+        The folder holds none (named, with the fix: a collected copy under
+        ``results/studies/*/runs`` keeps only the small outputs; its snapshots are in the run
+        folder under ``$RUNS_ROOT``).
+    """
+    snaps = sorted(Path(folder).glob("snap_*.npz"))
+    if not snaps:
+        raise SnapshotError(f"{folder}: no snapshots (snap_XXX.npz); a collected copy (results/studies/*/runs) keeps "
+                            "none: give the run folder under $RUNS_ROOT/<scene>/<table>, or run (resume) its table line")
+    return snaps
+
+
 def load(path: str | Path) -> dict[str, np.ndarray]:
     """Read a snapshot; checks the schema, the fields' shapes, finiteness and unit normals.
 

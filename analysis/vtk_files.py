@@ -187,9 +187,7 @@ def export_run(run_dir: str | Path, out: str | Path | None = None) -> dict[str, 
         Kind (:data:`KINDS`) -> the files written, the ``.pvd`` last.
     """
     run_dir = Path(run_dir)
-    snaps = sorted(run_dir.glob("snap_*.npz"))
-    if not snaps:
-        raise snapshot.SnapshotError(f"{run_dir}: no snap_*.npz; run (or resume) the scene that makes them")
+    snaps = snapshot.files(run_dir)
     out = Path(out) if out is not None else run_dir / "vtk"
     first = snapshot.load(snaps[0])
     written = {k: [] for k in KINDS}

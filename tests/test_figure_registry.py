@@ -89,3 +89,23 @@ def test_the_scene_of_a_size_is_read_from_its_runs_alone(tmp_path):
     res = subprocess.run([sys.executable, "-m", "analysis.figures", "--names-for", str(tmp_path)],
                          capture_output=True, text=True, cwd=REPO, timeout=60)
     assert res.returncode == 2 and "circular_n3200_seed1: summary.json is missing" in res.stderr
+
+
+def test_a_snapshot_figure_on_a_collected_copy_names_the_run_folder_and_writes_nothing(tmp_path):
+    """A collected copy (results/studies/*/runs) keeps no snapshots: the figures drawn from the
+    histories and analysis.csv are made from it, those that read snapshots stop before any work,
+    naming the folder and where its snapshots are (exit 2, nothing written)."""
+    src = REPO / "results/studies/seed2_paper_periodic_biaxial/runs/circular_800kPa_seed1"
+    shutil.copytree(src, tmp_path / "runs" / src.name)
+    out = tmp_path / "figures"
+    res = subprocess.run([sys.executable, "-m", "analysis.fig_curves", str(tmp_path / "runs"), "--out", str(out)],
+                         capture_output=True, text=True, cwd=REPO, timeout=120)
+    assert res.returncode == 0, res.stderr
+    rows = (out / "fig_curves.csv").read_text().splitlines()
+    assert abs(float(rows[-1].split(",")[1]) - 0.4) < 1e-3  # the loading to 40 %, from history.csv
+    for name in ("strong_network", "localisation", "force_pdf"):
+        res = subprocess.run([sys.executable, "-m", f"analysis.fig_{name}", str(tmp_path / "runs"), "--out", str(out)],
+                             capture_output=True, text=True, cwd=REPO, timeout=120)
+        assert res.returncode == 2 and "Traceback" not in res.stderr
+        assert f"{src.name}: no snapshots" in res.stderr and "$RUNS_ROOT" in res.stderr
+        assert not (out / f"fig_{name}.png").exists()

@@ -93,7 +93,7 @@ def test_a_periodic_cell_is_one_hexahedron(run):
 
 def test_the_script_names_a_folder_without_snapshots(tmp_path):
     res = subprocess.run([REPO / "scripts" / "export-vtk", tmp_path], capture_output=True, text=True)
-    assert res.returncode == 2 and "no snap_*.npz" in res.stderr
+    assert res.returncode == 2 and "no snapshots (snap_XXX.npz)" in res.stderr
 
 
 def test_a_schema_1_snapshot_reads_as_walled_and_a_schema_2_one_needs_its_cell(tmp_path):
