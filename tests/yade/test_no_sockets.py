@@ -47,4 +47,4 @@ def test_the_headless_run_takes_the_nice_level_yade_batch_asks_for(tmp_path):
     res = subprocess.run([*cmd, str(out)], capture_output=True, text=True, timeout=300, cwd=tmp_path,
                          env={**os.environ, "PYTHONPATH": str(REPO)})
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
-    assert int(out.read_text()) == os.nice(0) + 7
+    assert int(out.read_text()) == min(os.nice(0) + 7, 19)  # the kernel caps niceness at 19 (a suite run under nice)
