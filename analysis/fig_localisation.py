@@ -100,11 +100,15 @@ def seeds_means(study, results: list[dict]) -> list[dict]:
         a = localisation.across_seeds(col["inclination_deg"], col["thickness_over_d50"], col["mohr_coulomb_deg"],
                                       col["roscoe_deg"])
         inc, th, dmc, dro = a["inclination_deg"], a["thickness"], a["minus_mohr_coulomb"], a["minus_roscoe"]
-        words = (f"{a['bands']} bands of {a['runs']} runs, inclination {inc['mean']:.1f} +- {inc['half_width']:.1f} deg, "
-                 f"{th['mean']:.1f} +- {th['half_width']:.1f} d50"
-                 + (f"; minus Mohr-Coulomb {dmc['mean']:+.1f} +- {dmc['half_width']:.1f}, minus Roscoe "
-                    f"{dro['mean']:+.1f} +- {dro['half_width']:.1f}" if math.isfinite(dmc["mean"]) else "")
-                 + " (95 %, seeds)")
+        if a["bands"] < 2:  # no interval of fewer than two bands
+            words = (f"no band in {a['runs']} runs" if a["bands"] == 0 else
+                     f"1 band of {a['runs']} runs, inclination {inc['mean']:.1f} deg, {th['mean']:.1f} d50 (no interval)")
+        else:
+            words = (f"{a['bands']} bands of {a['runs']} runs, inclination {inc['mean']:.1f} +- {inc['half_width']:.1f} "
+                     f"deg, {th['mean']:.1f} +- {th['half_width']:.1f} d50"
+                     + (f"; minus Mohr-Coulomb {dmc['mean']:+.1f} +- {dmc['half_width']:.1f}, minus Roscoe "
+                        f"{dro['mean']:+.1f} +- {dro['half_width']:.1f}" if math.isfinite(dmc["mean"]) else "")
+                     + " (95 %, seeds)")
         out.append({"run": f"seeds' mean: {shape} {stress / 1e3:g} kPa n{n}", "band": a["bands"] >= 2, "reason": words,
                     "inclination_deg": inc["mean"], "inclination_low": inc["low"], "inclination_high": inc["high"],
                     "thickness_over_d50": th["mean"], "thickness_low_over_d50": th["low"],

@@ -204,3 +204,7 @@ def test_the_figure_adds_the_seeds_mean_band_of_a_cell(monkeypatch):
     assert mean["inclination_high"] - mean["inclination_deg"] == pytest.approx(hw, rel=1e-3)
     assert mean["minus_mohr_coulomb_deg"] == pytest.approx(-2.0) and mean["minus_roscoe_deg"] == pytest.approx(10.0)
     assert "2 bands of 3 runs" in mean["reason"] and rows[0]["minus_mohr_coulomb_deg"] == pytest.approx(-5.0)
+    bands[2] = {"band": False, "reason": "no band"}  # one band: a value, no interval
+    assert fig_localisation.build(runs)[1][-1]["reason"] == "1 band of 3 runs, inclination 60.0 deg, 6.0 d50 (no interval)"
+    bands[1] = {"band": False, "reason": "no band"}
+    assert fig_localisation.build(runs)[1][-1]["reason"] == "no band in 3 runs"
