@@ -21,7 +21,7 @@ from shapes import records
 
 from . import intervals, runs
 
-__all__ = ["cells", "resolved", "main"]
+__all__ = ["cells", "difference", "resolved", "pressure_steps", "steps_markdown", "main"]
 
 COLUMNS = ["shape", "confining_stress_pa", "runs", "particles", "inertial", "peak_mean", "peak_half_width",
            "critical_runs", "critical_mean", "critical_half_width", "end_mean", "end_half_width"]
@@ -61,8 +61,8 @@ def cells(table: list[dict]) -> list[dict]:
     return out
 
 
-def resolved(a: dict, b: dict, which: str = "peak") -> bool:
-    """Whether two cells' mean angles differ beyond the 95 % Welch interval of their difference.
+def difference(a: dict, b: dict, which: str = "peak") -> dict:
+    """The change of a mean angle from cell ``a`` to cell ``b`` with its 95 % Welch interval.
 
     Parameters
     ----------
@@ -70,18 +70,76 @@ def resolved(a: dict, b: dict, which: str = "peak") -> bool:
         Rows of :func:`cells` with ``<which>_mean`` and ``<which>_half_width`` and their run counts.
     which : str
         ``peak``, ``critical`` or ``end``.
+
+    Returns
+    -------
+    dict
+        ``change`` (b minus a, degrees), ``half_width`` (degrees; NaN with fewer than two runs on a
+        side) and ``resolved`` (the interval excludes zero).
     """
     n_a = a["critical_runs"] if which == "critical" else a["runs"]
     n_b = b["critical_runs"] if which == "critical" else b["runs"]
+    change = b[f"{which}_mean"] - a[f"{which}_mean"]
     if n_a < 2 or n_b < 2:
-        return False
+        return {"change": change, "half_width": math.nan, "resolved": False}
     # back to each mean's standard error from its half-width, then Welch
     se = [h / intervals.t_quantile(n - 1) for h, n in ((a[f"{which}_half_width"], n_a), (b[f"{which}_half_width"], n_b))]
     var = se[0] ** 2 + se[1] ** 2
     if var == 0:
-        return a[f"{which}_mean"] != b[f"{which}_mean"]
+        return {"change": change, "half_width": 0.0, "resolved": change != 0}
     dof = var ** 2 / (se[0] ** 4 / (n_a - 1) + se[1] ** 4 / (n_b - 1))
-    return abs(a[f"{which}_mean"] - b[f"{which}_mean"]) > intervals.t_quantile(dof) * math.sqrt(var)
+    hw = intervals.t_quantile(dof) * math.sqrt(var)
+    return {"change": change, "half_width": hw, "resolved": abs(change) > hw}
+
+
+def resolved(a: dict, b: dict, which: str = "peak") -> bool:
+    """Whether two cells' mean angles differ beyond the 95 % Welch interval of their difference
+    (:func:`difference`)."""
+    return difference(a, b, which)["resolved"]
+
+
+def pressure_steps(rows: list[dict]) -> list[dict]:
+    """The change of each angle from each confining stress to the next, per shape, sample size and
+    inertial number (:func:`difference`; the critical angle's over the runs that met the criterion).
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`cells` output.
+
+    Returns
+    -------
+    list of dict
+        ``shape``, ``particles``, ``inertial``, ``stress_pa`` and ``stress_next_pa``, and per angle
+        ``<which>_change``, ``<which>_half_width`` and ``<which>_resolved`` for peak, critical, end.
+    """
+    series: dict[tuple, list[dict]] = {}
+    for r in rows:
+        series.setdefault((r["shape"], r["particles"], r["inertial"]), []).append(r)
+    out = []
+    for (shape, n, inertial), g in sorted(series.items()):
+        g = sorted(g, key=lambda r: r["confining_stress_pa"])
+        for a, b in zip(g, g[1:]):
+            row = {"shape": shape, "particles": n, "inertial": inertial, "stress_pa": a["confining_stress_pa"],
+                   "stress_next_pa": b["confining_stress_pa"]}
+            for which in ("peak", "critical", "end"):
+                d = difference(a, b, which)
+                row.update({f"{which}_change": d["change"], f"{which}_half_width": d["half_width"],
+                            f"{which}_resolved": d["resolved"]})
+            out.append(row)
+    return out
+
+
+def steps_markdown(steps: list[dict]) -> str:
+    """:func:`pressure_steps` as Markdown: change +- 95 %, and whether resolved."""
+    out = ["| shape | particles | I | sigma (kPa) -> next | peak (deg) | critical (deg) | end window (deg) |",
+           "|---|---|---|---|---|---|---|"]
+    for s in steps:
+        cols = [intervals.pm(s[f'{w}_change'], s[f'{w}_half_width'], 2, signed=True)
+                + (" resolved" if s[f"{w}_resolved"] else "") for w in ("peak", "critical", "end")]
+        out.append(f"| {s['shape']} | {s['particles']} | {s['inertial']} | {s['stress_pa'] / 1e3:g} -> "
+                   f"{s['stress_next_pa'] / 1e3:g} | " + " | ".join(cols) + " |")
+    return "\n".join(out) + "\n"
 
 
 def markdown(rows: list[dict]) -> str:
@@ -112,7 +170,10 @@ def main(argv=None) -> int:
     records.write_text(out / "headline.md", f"# Headline angles of {Path(a.runs_dir).parent.name}\n\n"
                        "Mean over the seeds +- the 95 % t-interval's half-width; the critical angle over the runs "
                        "that reached the critical state (how many in brackets); the end window's angle of every run.\n\n"
-                       + markdown(rows))
+                       + markdown(rows)
+                       + ("\n## From each confining stress to the next\n\nThe change of each mean angle (next minus "
+                          "this, Welch 95 % interval; resolved where it excludes zero; no interval where a side has "
+                          "fewer than two runs).\n\n" + steps_markdown(steps) if (steps := pressure_steps(rows)) else ""))
     records.write_json(out / "headline_provenance.json", records.provenance(
         [Path(a.runs_dir) / r["name"] / "summary.json" for r in loaded], {"runs_dir": a.runs_dir}))
     return 1 if failures else 0

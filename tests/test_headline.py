@@ -71,3 +71,23 @@ def test_a_size_series_has_a_row_per_size_and_pools_only_seeds(tmp_path):
         run(tmp_path, f"r{k}", "rhombus", 1.6e6, k, p, n=n)
     cells = headline.cells(runs.load_table(tmp_path))
     assert [(c["particles"], c["runs"], c["peak_mean"]) for c in cells] == [("400", 2, 37.0), ("800", 2, 40.5)]
+
+
+def test_the_steps_from_one_confining_stress_to_the_next(tmp_path):
+    """Per shape, each angle's change from a stress to the next with Welch's 95 % interval: peaks
+    40, 41, 42 at 0.8 MPa and 44, 46, 48 at 1.6 MPa (sds 1 and 2, three runs each: Welch's
+    dof 2 x 5 ** 2 / (1 + 16) = 2.94, the interval t(2.94) x sqrt(5 / 3) = 4.1: resolved)."""
+    for k, (p, q) in enumerate(((40.0, 44.0), (41.0, 46.0), (42.0, 48.0)), 1):
+        run(tmp_path, f"lo{k}", "rhombus", 0.8e6, k, p, crit=30.0 + k, end=30.0)
+        run(tmp_path, f"hi{k}", "rhombus", 1.6e6, k, q, crit=31.0 if k == 1 else None, end=30.0 + k)
+    rows = headline.cells([__import__("analysis").runs.load(p) for p in sorted(tmp_path.iterdir())])
+    (s,) = headline.pressure_steps(rows)
+    assert (s["stress_pa"], s["stress_next_pa"]) == (0.8e6, 1.6e6)
+    assert s["peak_change"] == pytest.approx(5.0)
+    assert s["peak_half_width"] == pytest.approx(intervals.t_quantile(2 * 25 / 17) * math.sqrt(5 / 3), rel=1e-9)
+    assert s["peak_resolved"]
+    assert s["critical_change"] == pytest.approx(-1.0) and math.isnan(s["critical_half_width"])  # one run met it
+    assert not s["critical_resolved"]
+    assert s["end_change"] == pytest.approx(2.0) and s["end_resolved"] is False  # 30 (sd 0) against 31, 32, 33: +-2.48
+    assert headline.main([str(tmp_path), "--out", str(tmp_path / "out")]) == 0
+    assert "| rhombus | 400 | 0.001 | 800 -> 1600 | +5.00 +- " in (tmp_path / "out" / "headline.md").read_text()
