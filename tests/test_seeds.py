@@ -38,10 +38,11 @@ def test_on_series_whose_scatter_falls_as_one_over_sqrt_n_the_pooled_variance_is
     assert np.mean(var) == pytest.approx(k ** 2 / target, rel=0.04)
 
 
-def _pooled_from_size_table(series: str, shape: str, output: str, target: int) -> tuple[int, float]:
-    """The dof and pooled sd at ``target`` by hand, from a series' committed size.csv."""
+def _pooled_from_size_table(series: str, shape: str, output: str, target: int, stress: float = 1.6e6) -> tuple[int, float]:
+    """The dof and pooled sd at ``target`` by hand, from a series' committed size.csv (one confining stress)."""
     table = [r for r in csv.DictReader(open(records.REPO / f"results/studies/{series}/size.csv"))
-             if r["shape"] == shape and r["output"] == output and int(r["seeds"]) > 1]
+             if r["shape"] == shape and r["output"] == output and int(r["seeds"]) > 1
+             and float(r["confining_stress_pa"]) == stress]
     dof = sum(int(r["seeds"]) - 1 for r in table)
     return dof, math.sqrt(sum((int(r["seeds"]) - 1) * float(r["sd"]) ** 2 * int(r["particles"]) / target
                               for r in table) / dof)
@@ -74,8 +75,9 @@ def test_folders_joined_by_commas_are_one_series_of_one_scene(tmp_path, capsys):
     joined = ",".join(str(records.REPO / f"results/studies/{s}/runs") for s in ("walls_vs_periodic",
                                                                                  "seed2_paper_periodic_biaxial"))
     assert seeds.main([joined, "--at", "2000", "--out", str(tmp_path / "cell")]) == 0
-    cells = {c["shape"]: c["plan"] for c in json.loads((tmp_path / "cell" / "seeds_plan.json").read_text())["cells"]}
-    peak = next(r for r in cells["seed2_circular"] if r["output"] == "peak_friction_deg")
+    cells = {(c["shape"], c["confining_stress_pa"]): c["plan"]
+             for c in json.loads((tmp_path / "cell" / "seeds_plan.json").read_text())["cells"]}
+    peak = next(r for r in cells["seed2_circular", 1.6e6] if r["output"] == "peak_friction_deg")
     dof, sd = _pooled_from_size_table("size_2d_periodic", "seed2_circular", "peak_friction_deg", 2000)
     assert peak["dof"] == dof >= 8 and peak["sd"] == pytest.approx(sd, rel=1e-9)
     mixed = ",".join(str(records.REPO / f"results/studies/{s}/runs") for s in ("size_2d", "walls_vs_periodic"))
