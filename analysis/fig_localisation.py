@@ -40,7 +40,6 @@ def band_of_run(r: dict) -> tuple[dict, dict]:
         ``to`` (snapshot names), ``strain_from`` / ``strain_to`` (loading variable), ``dim``,
         ``d50`` (m) and ``axial``.
     """
-    snapshot.files(r["folder"])  # none (a collected copy): the error says where they are
     names = [str(s) for s in r["analysis"]["snapshot"]]
     strains = np.asarray(r["analysis"]["strain"], float)
     k = peak_snapshot(strains, float(r["summary"]["peak_at"]))

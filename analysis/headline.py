@@ -82,14 +82,11 @@ def difference(a: dict, b: dict, which: str = "peak") -> dict:
     change = b[f"{which}_mean"] - a[f"{which}_mean"]
     if n_a < 2 or n_b < 2:
         return {"change": change, "half_width": math.nan, "resolved": False}
-    # back to each mean's standard error from its half-width, then Welch
-    se = [h / intervals.t_quantile(n - 1) for h, n in ((a[f"{which}_half_width"], n_a), (b[f"{which}_half_width"], n_b))]
-    var = se[0] ** 2 + se[1] ** 2
-    if var == 0:
-        return {"change": change, "half_width": 0.0, "resolved": change != 0}
-    dof = var ** 2 / (se[0] ** 4 / (n_a - 1) + se[1] ** 4 / (n_b - 1))
-    hw = intervals.t_quantile(dof) * math.sqrt(var)
-    return {"change": change, "half_width": hw, "resolved": abs(change) > hw}
+    # back to each mean's variance from its half-width, then Welch
+    va, vb = ((h / intervals.t_quantile(n - 1)) ** 2 for h, n in ((a[f"{which}_half_width"], n_a),
+                                                                (b[f"{which}_half_width"], n_b)))
+    hw = intervals.welch_half_width(va, n_a, vb, n_b)
+    return {"change": change, "half_width": hw, "resolved": abs(change) > hw if hw > 0 else change != 0}
 
 
 def resolved(a: dict, b: dict, which: str = "peak") -> bool:
@@ -167,13 +164,14 @@ def main(argv=None) -> int:
         return 2
     out = Path(a.out)
     records.write_csv(out / "headline.csv", rows, COLUMNS)
+    steps = pressure_steps(rows)
     records.write_text(out / "headline.md", f"# Headline angles of {Path(a.runs_dir).parent.name}\n\n"
                        "Mean over the seeds +- the 95 % t-interval's half-width; the critical angle over the runs "
                        "that reached the critical state (how many in brackets); the end window's angle of every run.\n\n"
                        + markdown(rows)
                        + ("\n## From each confining stress to the next\n\nThe change of each mean angle (next minus "
                           "this, Welch 95 % interval; resolved where it excludes zero; no interval where a side has "
-                          "fewer than two runs).\n\n" + steps_markdown(steps) if (steps := pressure_steps(rows)) else ""))
+                          "fewer than two runs).\n\n" + steps_markdown(steps) if steps else ""))
     records.write_json(out / "headline_provenance.json", records.provenance(
         [Path(a.runs_dir) / r["name"] / "summary.json" for r in loaded], {"runs_dir": a.runs_dir}))
     return 1 if failures else 0

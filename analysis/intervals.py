@@ -44,6 +44,33 @@ def t_quantile(dof: float, level: float = 0.95) -> float:
     return float(stats.t.ppf(1 - (1 - level) / 2, dof))
 
 
+def welch_half_width(var_a: float, n_a: int, var_b: float, n_b: int, level: float = 0.95) -> float:
+    """Half-width of the interval of a difference of two independent means (Welch-Satterthwaite).
+
+    Parameters
+    ----------
+    var_a, var_b : float
+        The variances of the two means (sd ** 2 / n), in the values' unit squared.
+    n_a, n_b : int
+        How many values each mean is of (two or more for a finite interval).
+    level : float
+        Confidence level.
+
+    Returns
+    -------
+    float
+        t(level, Welch's dof) x sqrt(var_a + var_b); 0 when both variances are 0, infinite when
+        either is not finite.
+    """
+    var = var_a + var_b
+    if not math.isfinite(var):
+        return math.inf
+    if var == 0:
+        return 0.0
+    dof = var ** 2 / (var_a ** 2 / (n_a - 1) + var_b ** 2 / (n_b - 1))
+    return t_quantile(dof, level) * math.sqrt(var)
+
+
 def half_width(sd: float, n: int, level: float = 0.95, dof: float | None = None) -> float:
     """Half-width of the t-interval of a mean of ``n`` values with standard deviation ``sd``.
 

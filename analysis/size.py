@@ -90,13 +90,7 @@ def steps(cells: list[dict]) -> list[dict]:
     """
     out = []
     for a, b in zip(cells, cells[1:]):
-        va, vb = _variance_of_mean(a), _variance_of_mean(b)
-        var = va + vb
-        if math.isfinite(var) and var > 0:
-            dof = var ** 2 / (va ** 2 / (a["n"] - 1) + vb ** 2 / (b["n"] - 1))
-            hw = intervals.t_quantile(dof) * math.sqrt(var)
-        else:
-            hw = math.inf if not var == 0 else 0.0
+        hw = intervals.welch_half_width(_variance_of_mean(a), a["n"], _variance_of_mean(b), b["n"])
         out.append({"particles": a["particles"], "particles_next": b["particles"], "change": b["mean"] - a["mean"],
                     "half_width": hw})
     return out

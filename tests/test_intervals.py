@@ -44,3 +44,12 @@ def test_a_table_number_has_its_decimals_and_a_dash_when_missing():
     assert intervals.number(23.6449) == "23.64"
     assert intervals.number(-0.2712, 3) == "-0.271"
     assert intervals.number(None) == intervals.number(float("nan")) == intervals.number(float("inf")) == "-"
+
+
+def test_welch_half_width_closed_form_and_limits():
+    """sds 1 and 2 over three values each: variances of the means 1/3 and 4/3, Welch's dof
+    (5/3) ** 2 / ((1/9 + 16/9) / 2) = 50/17; both variances 0 gives 0, a non-finite one infinity."""
+    from analysis import intervals as iv
+    assert iv.welch_half_width(1 / 3, 3, 4 / 3, 3) == pytest.approx(iv.t_quantile(50 / 17) * (5 / 3) ** 0.5, rel=1e-12)
+    assert iv.welch_half_width(0.0, 3, 0.0, 4) == 0.0
+    assert iv.welch_half_width(float("inf"), 1, 0.5, 3) == float("inf")

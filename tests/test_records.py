@@ -6,6 +6,7 @@ import stat
 
 import pytest
 
+from conftest import REPO
 from shapes import records
 
 
@@ -85,3 +86,25 @@ def test_a_figure_names_its_paths_as_records_do_also_after_an_equals_sign(tmp_pa
     out = tmp_path / "f.png"
     records.write_figure(out, plt.figure(), f"scripts/x --out={records.REPO / 'results' / 'x'} --in {records.REPO / 'a.csv'}")
     assert Image.open(out).info["Software"] == "scripts/x --out=results/x --in a.csv"
+
+
+def test_committed_figures_name_no_machine_path():
+    """Every committed PNG's text chunks (the command that made it, :func:`shapes.records.write_figure`)
+    name repository-relative paths: no absolute path and no home or run root of this machine. The
+    pixel data is zlib-compressed, so byte runs such as '/k/W' inside it are not paths."""
+    import struct
+    import subprocess
+    listed = subprocess.run(["git", "ls-files", "results/*.png"], capture_output=True, text=True, cwd=REPO,
+                            check=True).stdout.split()
+    assert len(listed) > 50
+    bad = []
+    for name in listed:
+        b, i = (REPO / name).read_bytes(), 8
+        while i < len(b):
+            (n,), kind = struct.unpack(">I", b[i:i + 4]), b[i + 4:i + 8]
+            if kind in (b"tEXt", b"iTXt", b"zTXt"):
+                text = b[i + 8:i + 8 + n].decode("latin-1")
+                if "\0/" in text or str(REPO) in text or " /" in text:
+                    bad.append(f"{name}: {text[:120]}")
+            i += 12 + n
+    assert not bad, bad
