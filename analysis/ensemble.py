@@ -120,6 +120,10 @@ def judge(cell_runs: list[dict]) -> dict:
             "angle": intervals.mean_interval([float(loading.friction_deg(np.mean(e[inside]), kind)) for e in each])}
 
 
+#: The keys of a cell, in the order of :func:`groups`' keys (scene, then :func:`analysis.runs.cell`).
+CELL_KEYS = ("scene", "shape", "confining_stress_pa", "particles", "inertial")
+
+
 def groups(loaded: list[dict]) -> dict[tuple, list[dict]]:
     """The finished runs of each cell (scene, shape, confining stress, particles, inertial number:
     :func:`analysis.runs.cell`) that has at least two, in that order."""
@@ -132,8 +136,7 @@ def groups(loaded: list[dict]) -> dict[tuple, list[dict]]:
 
 def cells(loaded: list[dict]) -> list[dict]:
     """:func:`judge` of every cell of :func:`groups`."""
-    return [{"scene": k[0], "shape": k[1], "confining_stress_pa": k[2], "particles": k[3], "inertial": k[4],
-             "runs": sorted(r["name"] for r in g), **judge(g)} for k, g in groups(loaded).items()]
+    return [{**dict(zip(CELL_KEYS, k)), "runs": sorted(r["name"] for r in g), **judge(g)} for k, g in groups(loaded).items()]
 
 
 def size_steps(rows: list[dict]) -> list[dict]:
@@ -186,9 +189,10 @@ def figure(loaded: list[dict], rows: list[dict]):
     """Per cell (a row of panels), q/p and the volumetric strain against x: each seed thin, their
     mean thick, the window the verdict was taken over shaded (green: critical, grey: the end window)."""
     from analysis.figures import plt  # matplotlib only where a figure is drawn
-    cellruns = list(groups(loaded).values())
+    cellruns = groups(loaded)
     fig, axes = plt.subplots(len(rows), 2, figsize=(11, 2.8 * len(rows)), squeeze=False)
-    for (ax_m, ax_v), row, g in zip(axes, rows, cellruns):
+    for (ax_m, ax_v), row in zip(axes, rows):
+        g = cellruns[tuple(row[k] for k in CELL_KEYS)]  # the row's own runs, whatever the order
         kind = runs.kind(g[0])
         x, m, v, _ = mean_curves([r["history"] for r in g], kind)
         for r in g:

@@ -24,10 +24,14 @@ def build(study):
                                    label=shape if which != "end" else f"{shape} (end window)")
             rows += [{"shape": shape, "stress_kpa": d["x"], **{k: d[k] for k in ("angle", "mean", "half_width", "runs")}}
                      for d in drawn]
+    ticks = sorted({c["confining_stress_pa"] / 1e3 for c in cells})
     for ax, title in ((a, "peak"), (b, "critical state (hollow: end window, criterion not met)")):
         ax.set(xscale="log", xlabel="confining / normal stress (kPa)", title=title)
+        ax.set_xticks(ticks, [f"{t:g}" for t in ticks])  # the measured stresses, not powers of ten
+        ax.minorticks_off()
         ax.legend(fontsize=6, ncol=2)
-    a.set_ylabel("friction angle (deg), mean +- 95 % interval (no bar: one run)")
+    a.set_ylabel("friction angle (deg)")
+    fig.suptitle("mean over the seeds +- its 95 % interval (no bar: one run)", fontsize=9)
     fig.tight_layout()
     return fig, rows
 

@@ -122,3 +122,16 @@ def test_size_steps_take_welch_s_interval_and_judge_only_critical_pairs():
     assert tri800["verdict"] == "not judged" and not tri800["both_critical"] and tri800["change"] == pytest.approx(1.0)
     assert "| periodic_biaxial | seed2_rhombus | 1600 | 1600 -> 2000 | 0.50 +- 0.23 | critical windows | 1 | within |" \
         in ensemble.steps_markdown(got)
+
+
+def test_the_figure_draws_each_row_with_its_own_cell_s_runs_whatever_the_rows_order():
+    """Two cells (walls at q/p 0.3, the cell at 0.5): with the rows given in the reverse order, each
+    panel's title names its row's scene and its thick mean curve is that cell's ratio."""
+    x = np.linspace(0, 0.4, 41)
+    loaded = [run(s, x, 0.5 + 0 * x) for s in (1, 2)] + [run(s, x, 0.3 + 0 * x, scene="biaxial") for s in (1, 2)]
+    rows = ensemble.cells(loaded)
+    assert [r["scene"] for r in rows] == ["biaxial", "periodic_biaxial"]
+    fig = ensemble.figure(loaded, rows[::-1])
+    for ax, want_scene, want_ratio in zip(fig.axes[::2], ("periodic_biaxial", "biaxial"), (0.5, 0.3)):
+        assert ax.get_title().startswith(want_scene + " ")
+        np.testing.assert_allclose(ax.lines[-1].get_ydata(), want_ratio)

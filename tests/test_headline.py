@@ -49,7 +49,9 @@ def test_the_stress_figure_draws_the_cells_intervals_and_never_an_end_value_as_c
     for k, p in enumerate((35.0, 37.0), 1):  # rhombus at 0.1 MPa: none critical, end windows 28 and 30
         run(tmp_path, f"r01_{k}", "seed2_rhombus", 1e5, k, p, end=26.0 + 2 * k)
     run(tmp_path, "c16_1", "seed2_circular", 1.6e6, 1, 25.0, crit=20.0)  # one run: no interval
-    _, rows = fig_friction_vs_stress.build([runs.load(p) for p in sorted(tmp_path.iterdir())])
+    fig, rows = fig_friction_vs_stress.build([runs.load(p) for p in sorted(tmp_path.iterdir())])
+    for ax in fig.axes:  # the stresses measured are the ticks, written as numbers (no 10^3 or 9x10^2)
+        assert [t.get_text() for t in ax.get_xticklabels()] == ["100", "1600"]
     got = {(r["shape"], r["stress_kpa"], r["angle"]): r for r in rows}
     assert set(got) == {("seed2_rhombus", 1600.0, "peak"), ("seed2_rhombus", 1600.0, "critical"),
                         ("seed2_rhombus", 100.0, "peak"), ("seed2_rhombus", 100.0, "end"),
