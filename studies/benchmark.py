@@ -1,20 +1,28 @@
 """Benchmark of the scenes: particle-steps per second, and the ratio of our scene's speed to the
 same scene with only YADE's engines (our ``PyRunner``s removed: history, guards, snapshots).
 
-Run: ``scripts/benchmark-scenes [--steps N] [--repeats R] [--threads 1,2]``. Each line of
+Run: ``scripts/benchmark-scenes [--steps N] [--repeats R] [--threads 1,2] [--jobs J] [--only REGEX]``. Each line of
 ``yade_cases/tables/benchmark.table`` (biaxial) and ``benchmark_shear.table`` (direct shear) is
 prepared once (cached under ``$SAMPLES_ROOT``, shared with the reduced study tables), then run
 with ``YADE_CASES_BENCHMARK=N`` (:meth:`yade_cases.scene.Scene.benchmark`): N steps with all
 engines and N with YADE's only, alternated in halves in the same process. Prints medians over R repeats and the ratios, measured in
 one run; nothing is timed in the tests.
+
+``--jobs J`` measures instead what a study's chunk does (yade-batch, ``scripts/study-chunk
+--cores``): J one-thread runs of the same line at once, against one alone, alternated repeat by
+repeat. The machine's throughput with J jobs is the sum of their speeds; ``J jobs / one`` is that
+sum over one job's speed (J on J idle cores that share nothing would give J). Give enough steps
+that the runs' start-up (about a second apart) is small beside their stepping.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import re
 import statistics
 import sys
 import tempfile
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from yade_cases import launcher
@@ -34,20 +42,51 @@ def measure(scene: str, table: Path, line: int, threads: int, steps: int, runs: 
     return json.loads(found[-1][len("BENCHMARK "):])
 
 
+def at_once(scene: str, table: Path, line: int, jobs: int, steps: int, runs: Path) -> list[dict]:
+    """``jobs`` one-thread :func:`measure` runs of one line started together (each its own
+    process, the cached sample shared); their BENCHMARK dicts."""
+    with ThreadPoolExecutor(jobs) as pool:
+        return list(pool.map(lambda k: measure(scene, table, line, 1, steps, runs / f"job{k}"), range(jobs)))
+
+
+def jobs_lines(table: Path, scene: str, jobs: int, steps: int, repeats: int, runs: Path, only: str = "") -> None:
+    """Print, per line of ``table`` whose description matches ``only``, one job's speed, J jobs'
+    summed speed and their ratio (medians over ``repeats``, one job and J jobs alternated)."""
+    for row in (r for r in launcher.table_lines(table) if re.search(only, r["description"])):
+        measure(scene, table, row["line"], 1, 200, runs)  # the sample prepared and cached before any timing
+        one, many = [], []
+        for _ in range(repeats):
+            one.append(measure(scene, table, row["line"], 1, steps, runs)["ours_particle_steps_per_s"])
+            many.append(sum(g["ours_particle_steps_per_s"] for g in at_once(scene, table, row["line"], jobs, steps, runs)))
+        a, b = statistics.median(one), statistics.median(many)
+        print(f"{row['description']:18s} {a:12.4g} {b:12.4g} {b / a:8.2f}", flush=True)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="scripts/benchmark-scenes", description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--threads", default="1,2", help="thread counts, comma-separated (the ratio is quoted at 1)")
+    ap.add_argument("--jobs", type=int, default=0,
+                    help="instead: J one-thread runs at once against one alone (the module docstring)")
+    ap.add_argument("--only", default="", help="only the cases whose name matches this regular expression")
     a = ap.parse_args(argv)
+    if a.jobs == 1 or a.jobs < 0:
+        ap.error(f"--jobs {a.jobs}: give 2 or more jobs to set against one (or leave it out)")
     threads_list = [int(t) for t in a.threads.split(",")]
     with tempfile.TemporaryDirectory() as runs:
+        if a.jobs:
+            print(f"{'case':18s} {'one job':>12s} {f'{a.jobs} jobs':>12s} {f'{a.jobs} / one':>8s}   particle-steps/s "
+                  f"(summed over the jobs), median of {a.repeats} x {a.steps} steps, one thread each")
+            for scene, name in TABLES.items():
+                jobs_lines(launcher.REPO / "yade_cases" / "tables" / name, scene, a.jobs, a.steps, a.repeats, Path(runs), a.only)
+            return 0
         print(f"{'case':18s} {'particles':>9s} {'spheres':>8s} {'threads':>7s} {'ours':>12s} "
               f"{'YADE only':>12s} {'ratio':>6s}   particle-steps/s, median of {a.repeats} x {a.steps} steps; "
               "ratio = ours / YADE only, pair by pair")
         for scene, name in TABLES.items():
             table = launcher.REPO / "yade_cases" / "tables" / name
-            for row in launcher.table_lines(table):
+            for row in (r for r in launcher.table_lines(table) if re.search(a.only, r["description"])):
                 line, desc = row["line"], row["description"]
                 one = {}
                 for threads in threads_list:

@@ -1,0 +1,38 @@
+"""The scenes' benchmark (studies/benchmark.py): its arguments are checked before any run (the
+figures themselves are printed by scripts/benchmark-scenes, never timed in a test)."""
+import pytest
+
+from studies import benchmark
+
+
+@pytest.mark.parametrize("jobs", ["1", "-2"])
+def test_jobs_must_be_two_or_more_and_nothing_runs_otherwise(jobs, monkeypatch, capsys):
+    ran = []
+    monkeypatch.setattr(benchmark, "measure", lambda *a, **k: ran.append(a))
+    with pytest.raises(SystemExit) as err:
+        benchmark.main(["--jobs", jobs])
+    assert err.value.code == 2 and not ran
+    assert f"--jobs {jobs}: give 2 or more jobs" in capsys.readouterr().err
+
+
+def test_jobs_mode_sums_the_jobs_speeds_and_sets_them_against_one(monkeypatch, capsys, tmp_path):
+    """A constructed machine on which one job alone steps at 100 and each of two at once at 57:
+    the line prints 100, 114 and the ratio 1.14 (the measured figure of this project's machine)."""
+    speeds = {1: 100.0, 2: 57.0}
+    running = []
+
+    def fake(scene, table, line, threads, steps, runs, samples=None):
+        return {"ours_particle_steps_per_s": speeds[running[-1] if running else 1]}
+
+    def together(scene, table, line, jobs, steps, runs):
+        running.append(jobs)
+        try:
+            return [fake(scene, table, line, 1, steps, runs) for _ in range(jobs)]
+        finally:
+            running.pop()
+
+    monkeypatch.setattr(benchmark, "measure", fake)
+    monkeypatch.setattr(benchmark, "at_once", together)
+    assert benchmark.main(["--jobs", "2", "--repeats", "3", "--only", "^biaxial_discs$"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert len(out) == 2 and out[1].split() == ["biaxial_discs", "100", "114", "1.14"]
