@@ -2,8 +2,10 @@
 same scene with only YADE's engines (our ``PyRunner``s removed: history, guards, snapshots).
 
 Run: ``scripts/benchmark-scenes [--steps N] [--repeats R] [--threads 1,2] [--jobs J] [--only REGEX]``. Each line of
-``yade_cases/tables/benchmark.table`` (biaxial) and ``benchmark_shear.table`` (direct shear) is
-prepared once (cached under ``$SAMPLES_ROOT``, shared with the reduced study tables), then run
+``yade_cases/tables/benchmark.table`` (biaxial), ``benchmark_periodic.table`` (the periodic cell) and
+``benchmark_shear.table`` (direct shear) is
+prepared once (cached under ``$SAMPLES_ROOT``, by default ``runs/samples``: shared with the study
+tables whose lines have the same sample; the runs themselves go to a temporary folder), then run
 with ``YADE_CASES_BENCHMARK=N`` (:meth:`yade_cases.scene.Scene.benchmark`): N steps with all
 engines and N with YADE's only, alternated in halves in the same process. Prints medians over R repeats and the ratios, measured in
 one run; nothing is timed in the tests.
@@ -25,16 +27,20 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from shapes import records
 from yade_cases import launcher
 
-TABLES = {"biaxial.py": "benchmark.table", "direct_shear.py": "benchmark_shear.table"}
+TABLES = {"biaxial.py": "benchmark.table", "periodic_biaxial.py": "benchmark_periodic.table",
+          "direct_shear.py": "benchmark_shear.table"}
 
 
 def measure(scene: str, table: Path, line: int, threads: int, steps: int, runs: Path, samples: Path | None = None) -> dict:
-    """One benchmark-mode run of a table line: the scene's BENCHMARK JSON (samples cached under
-    ``samples`` when given, else ``$SAMPLES_ROOT``)."""
+    """One benchmark-mode run of a table line, its run folder under ``runs``: the scene's BENCHMARK
+    JSON. Samples are cached under ``samples``, by default this process's
+    :func:`shapes.records.samples_root` (else a scene given another ``RUNS_ROOT`` would prepare its
+    sample anew under it)."""
     env = {"YADE_BATCH": f"{table}:{line}", "YADE_CASES_BENCHMARK": str(steps), "RUNS_ROOT": str(runs),
-           **({"SAMPLES_ROOT": str(samples)} if samples else {})}
+           "SAMPLES_ROOT": str(samples or records.samples_root())}
     res = launcher.run(launcher.REPO / "yade_cases" / scene, threads=threads, env=env, cwd=launcher.REPO)
     found = [ln for ln in res.stdout.splitlines() if ln.startswith("BENCHMARK ")]
     if res.returncode != 0 or not found:

@@ -36,3 +36,20 @@ def test_jobs_mode_sums_the_jobs_speeds_and_sets_them_against_one(monkeypatch, c
     assert benchmark.main(["--jobs", "2", "--repeats", "3", "--only", "^biaxial_discs$"]) == 0
     out = capsys.readouterr().out.splitlines()
     assert len(out) == 2 and out[1].split() == ["biaxial_discs", "100", "114", "1.14"]
+
+
+def test_every_run_shares_the_caller_s_sample_cache_whatever_its_runs_folder(monkeypatch, tmp_path):
+    """The runs go to a throw-away folder, the samples stay in the caller's cache: before, a job
+    given its own RUNS_ROOT prepared its 2000-particle sample anew (10 min) under it."""
+    seen = []
+
+    class Done:
+        returncode, stderr = 0, ""
+        stdout = 'BENCHMARK {"ours_particle_steps_per_s": 1.0}\n'
+
+    monkeypatch.setattr(benchmark.launcher, "run", lambda *a, env=None, **k: seen.append(env) or Done())
+    monkeypatch.setenv("RUNS_ROOT", str(tmp_path / "mine"))
+    monkeypatch.delenv("SAMPLES_ROOT", raising=False)
+    benchmark.at_once("periodic_biaxial.py", tmp_path / "t.table", 3, 2, 100, tmp_path / "throwaway")
+    assert sorted(e["RUNS_ROOT"] for e in seen) == [str(tmp_path / "throwaway" / f"job{k}") for k in (0, 1)]
+    assert {e["SAMPLES_ROOT"] for e in seen} == {str((tmp_path / "mine" / "samples").resolve())}
