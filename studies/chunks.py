@@ -479,7 +479,9 @@ def main(argv=None) -> int:
     ap.add_argument("--stop-after", type=float, default=None, metavar="HOURS",
                     help="the wall limit: the batch is stopped then, its runs checkpoint and the next call resumes "
                          "them (default 1.1 x --hours)")
-    ap.add_argument("--cores", type=int, default=os.cpu_count() or 1, help="one-thread jobs at once (default: all cores)")
+    ap.add_argument("--cores", type=int, default=os.cpu_count() or 1,
+                    help="one-thread jobs at once (default: all cores; where two at once share a core's speed, measured by "
+                         "scripts/benchmark-scenes --jobs 2, fewer end each line sooner)")
     ap.add_argument("--out", default=None, help="results folder (default results/studies/<table's stem>)")
     ap.add_argument("--dry-run", action="store_true", help="print the next chunk and its estimate, run nothing")
     ap.add_argument("--status", action="store_true", help="print what is done and what is left, run nothing")
