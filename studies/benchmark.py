@@ -48,6 +48,16 @@ def measure(scene: str, table: Path, line: int, threads: int, steps: int, runs: 
     return json.loads(found[-1][len("BENCHMARK "):])
 
 
+def cases(only: str = "") -> list[tuple[str, Path, dict]]:
+    """(scene, table, line) of every benchmark line whose description matches ``only``, in the
+    order of :data:`TABLES`."""
+    out = []
+    for scene, name in TABLES.items():
+        table = launcher.REPO / "yade_cases" / "tables" / name
+        out += [(scene, table, r) for r in launcher.table_lines(table) if re.search(only, r["description"])]
+    return out
+
+
 def at_once(scene: str, table: Path, line: int, jobs: int, steps: int, runs: Path) -> list[dict]:
     """``jobs`` one-thread :func:`measure` runs of one line started together (each its own
     process, the cached sample shared); their BENCHMARK dicts."""
@@ -55,10 +65,10 @@ def at_once(scene: str, table: Path, line: int, jobs: int, steps: int, runs: Pat
         return list(pool.map(lambda k: measure(scene, table, line, 1, steps, runs / f"job{k}"), range(jobs)))
 
 
-def jobs_lines(table: Path, scene: str, jobs: int, steps: int, repeats: int, runs: Path, only: str = "") -> None:
-    """Print, per line of ``table`` whose description matches ``only``, one job's speed, J jobs'
-    summed speed and their ratio (medians over ``repeats``, one job and J jobs alternated)."""
-    for row in (r for r in launcher.table_lines(table) if re.search(only, r["description"])):
+def jobs_lines(chosen: list[tuple[str, Path, dict]], jobs: int, steps: int, repeats: int, runs: Path) -> None:
+    """Print, per case of :func:`cases`, one job's speed, J jobs' summed speed and their ratio
+    (medians over ``repeats``, one job and J jobs alternated)."""
+    for scene, table, row in chosen:
         measure(scene, table, row["line"], 1, 200, runs)  # the sample prepared and cached before any timing
         one, many = [], []
         for _ in range(repeats):
@@ -79,33 +89,33 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     if a.jobs == 1 or a.jobs < 0:
         ap.error(f"--jobs {a.jobs}: give 2 or more jobs to set against one (or leave it out)")
+    chosen = cases(a.only)
+    if not chosen:
+        ap.error(f"--only {a.only!r} matches no case; the cases are {', '.join(r['description'] for *_, r in cases())}")
     threads_list = [int(t) for t in a.threads.split(",")]
     with tempfile.TemporaryDirectory() as runs:
         if a.jobs:
             print(f"{'case':18s} {'one job':>12s} {f'{a.jobs} jobs':>12s} {f'{a.jobs} / one':>8s}   particle-steps/s "
                   f"(summed over the jobs), median of {a.repeats} x {a.steps} steps, one thread each")
-            for scene, name in TABLES.items():
-                jobs_lines(launcher.REPO / "yade_cases" / "tables" / name, scene, a.jobs, a.steps, a.repeats, Path(runs), a.only)
+            jobs_lines(chosen, a.jobs, a.steps, a.repeats, Path(runs))
             return 0
         print(f"{'case':18s} {'particles':>9s} {'spheres':>8s} {'threads':>7s} {'ours':>12s} "
               f"{'YADE only':>12s} {'ratio':>6s}   particle-steps/s, median of {a.repeats} x {a.steps} steps; "
               "ratio = ours / YADE only, pair by pair")
-        for scene, name in TABLES.items():
-            table = launcher.REPO / "yade_cases" / "tables" / name
-            for row in (r for r in launcher.table_lines(table) if re.search(a.only, r["description"])):
-                line, desc = row["line"], row["description"]
-                one = {}
-                for threads in threads_list:
-                    got = [measure(scene, table, line, threads, a.steps, Path(runs)) for _ in range(a.repeats)]
-                    full = statistics.median(g["ours_particle_steps_per_s"] for g in got)
-                    bare = statistics.median(g["yade_only_particle_steps_per_s"] for g in got)
-                    ratio = statistics.median(g["ratio_to_yade_only"] for g in got)
-                    one[threads] = full
-                    print(f"{desc:18s} {got[0]['particles']:9d} {got[0]['spheres']:8d} {threads:7d} {full:12.4g} "
-                          f"{bare:12.4g} {ratio:6.3f}", flush=True)
-                if len(one) > 1:
-                    print(f"{desc:18s} speed-up {max(one)} threads / {min(one)} thread: {one[max(one)] / one[min(one)]:.2f}",
-                          flush=True)
+        for scene, table, row in chosen:
+            line, desc = row["line"], row["description"]
+            one = {}
+            for threads in threads_list:
+                got = [measure(scene, table, line, threads, a.steps, Path(runs)) for _ in range(a.repeats)]
+                full = statistics.median(g["ours_particle_steps_per_s"] for g in got)
+                bare = statistics.median(g["yade_only_particle_steps_per_s"] for g in got)
+                ratio = statistics.median(g["ratio_to_yade_only"] for g in got)
+                one[threads] = full
+                print(f"{desc:18s} {got[0]['particles']:9d} {got[0]['spheres']:8d} {threads:7d} {full:12.4g} "
+                      f"{bare:12.4g} {ratio:6.3f}", flush=True)
+            if len(one) > 1:
+                print(f"{desc:18s} speed-up {max(one)} threads / {min(one)} thread: {one[max(one)] / one[min(one)]:.2f}",
+                      flush=True)
     return 0
 
 

@@ -15,6 +15,16 @@ def test_jobs_must_be_two_or_more_and_nothing_runs_otherwise(jobs, monkeypatch, 
     assert f"--jobs {jobs}: give 2 or more jobs" in capsys.readouterr().err
 
 
+def test_a_case_filter_that_matches_nothing_is_refused_naming_the_cases(monkeypatch, capsys):
+    ran = []
+    monkeypatch.setattr(benchmark, "measure", lambda *a, **k: ran.append(a))
+    with pytest.raises(SystemExit) as err:
+        benchmark.main(["--only", "^discs$"])
+    assert err.value.code == 2 and not ran
+    msg = capsys.readouterr().err
+    assert "--only '^discs$' matches no case" in msg and "biaxial_discs" in msg and "periodic_discs_2000" in msg
+
+
 def test_jobs_mode_sums_the_jobs_speeds_and_sets_them_against_one(monkeypatch, capsys, tmp_path):
     """A constructed machine on which one job alone steps at 100 and each of two at once at 57:
     the line prints 100, 114 and the ratio 1.14 (the measured figure of this project's machine)."""
