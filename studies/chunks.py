@@ -305,14 +305,22 @@ def run_batch(cmd: list, env: dict, stop_after: float) -> str | None:
     chunk itself gets SIGTERM or SIGINT (Ctrl-C, a cluster's or a session's end), stop it: SIGTERM
     to it and every process below it at once (yade-batch then starts no further job; each run
     checkpoints between two steps and exits, :mod:`yade_cases.runfolder`), and wait until all have
-    ended (killed after :data:`STOP_GRACE`). Returns None when the batch ended by itself, else why
-    it was stopped: ``"wall limit"`` or the signal's name. (Before the signal was handled here, a
-    killed chunk left its batch running without it: nothing collected what it then finished.)"""
+    ended (killed after :data:`STOP_GRACE`). The batch runs in a process group of its own, and
+    every process of that group is stopped too: a run whose parent ended first (yade-batch killed
+    by hand) is no longer below the batch, and once kept running with nothing to stop it. A batch
+    that ends by itself leaving such a run behind has it stopped the same way. Returns None when
+    the batch ended by itself, else why it was stopped: ``"wall limit"`` or the signal's name.
+    (Before the signal was handled here, a killed chunk left its batch running without it: nothing
+    collected what it then finished.)"""
     previous = {sig: signal.signal(sig, _raise_signalled) for sig in (signal.SIGTERM, signal.SIGINT)}
     proc = None
     try:
-        proc = subprocess.Popen(cmd, env=env, cwd=records.REPO)
+        proc = subprocess.Popen(cmd, env=env, cwd=records.REPO, start_new_session=True)
         proc.wait(timeout=stop_after)
+        if left := group_members(proc.pid):
+            print(f"[chunk] the batch ended leaving {len(left)} process(es) of it running: stopping them (a run "
+                  "checkpoints; the next call resumes it)", flush=True)
+            stop_all(proc, left)
         return None
     except subprocess.TimeoutExpired:
         why = "wall limit"
@@ -326,14 +334,34 @@ def run_batch(cmd: list, env: dict, stop_after: float) -> str | None:
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
-    group = [proc.pid] + descendants(proc.pid)
-    signal_all(group, signal.SIGTERM)
+    stop_all(proc, [proc.pid, *descendants(proc.pid)])
+    return why
+
+
+def stop_all(proc: subprocess.Popen, pids: list[int]) -> None:
+    """SIGTERM to ``pids`` and to every process of ``proc``'s process group, then wait until all
+    have ended, killing what is left after :data:`STOP_GRACE`."""
+    def targets():  # asked again each time: a member of the group may start meanwhile
+        return sorted({*pids, *group_members(proc.pid)})
+    signal_all(targets(), signal.SIGTERM)
     proc.wait()
     end = time.time() + STOP_GRACE
-    while any(alive(p) for p in group) and time.time() < end:
+    while any(alive(p) for p in targets()) and time.time() < end:
         time.sleep(0.5)
-    signal_all([p for p in group if alive(p)], signal.SIGKILL)
-    return why
+    signal_all([p for p in targets() if alive(p)], signal.SIGKILL)
+
+
+def group_members(pgid: int) -> list[int]:
+    """The live (not zombie) processes of process group ``pgid``, from ``/proc`` (Linux)."""
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            state, _ppid, pgrp = stat.read_text().rsplit(")", 1)[1].split()[:3]  # the name may hold spaces
+        except (OSError, ValueError):  # ended meanwhile
+            continue
+        if state != "Z" and int(pgrp) == pgid:
+            out.append(int(stat.parent.name))
+    return out
 
 
 def signal_all(pids: list[int], sig: int) -> None:

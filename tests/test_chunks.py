@@ -173,6 +173,27 @@ def test_a_signal_to_the_chunk_stops_its_batch_as_the_wall_limit_does(tmp_path, 
     assert signal.getsignal(sig) is before  # the chunk's own handling restored
 
 
+def test_a_run_left_behind_by_its_batch_is_stopped_and_checkpoints(tmp_path):
+    """yade-batch killed by hand while its job runs: the job, reparented, is no longer below the
+    batch, but it is still in the batch's process group; the chunk stops it (it checkpoints)
+    instead of leaving it to run on with nothing to stop or collect it."""
+    job = stand_in_batch(tmp_path).with_name("job.py")
+    batch = tmp_path / "orphaning_batch.py"
+    batch.write_text(f"import os, pathlib, subprocess, sys, time\n"
+                     f"pathlib.Path({str(tmp_path / 'batch.pid')!r}).write_text(str(os.getpid()))\n"
+                     f"subprocess.Popen([sys.executable, {str(job)!r}, 'a'], cwd={str(tmp_path)!r})\n"
+                     "time.sleep(60)\n")
+
+    def kill_the_batch():
+        while not (tmp_path / "a.started").exists():
+            time.sleep(0.05)
+        os.kill(int((tmp_path / "batch.pid").read_text()), signal.SIGKILL)
+    threading.Thread(target=kill_the_batch, daemon=True).start()
+    t0 = time.time()
+    assert chunks.run_batch([chunks.sys.executable, str(batch)], {}, stop_after=60.0) is None  # it ended by itself
+    assert (tmp_path / "a.checkpoint").exists() and time.time() - t0 < 30.0  # the job was stopped, not waited out
+
+
 def test_calibrate_takes_the_median_ratio_of_measured_to_estimated():
     est = chunks.estimate_seconds(LINE, chunks.DEFAULT_COST)
     got = chunks.calibrate([(LINE, 2 * est), (LINE, 3 * est), (LINE, 10 * est)])
