@@ -2,6 +2,7 @@
 counted physically as YADE_BATCH=TABLE:LINE counts them."""
 from __future__ import annotations
 
+import contextlib
 import os
 import subprocess
 import sys
@@ -10,6 +11,7 @@ from pathlib import Path
 import pytest
 from hypothesis import given, settings, strategies as st
 
+from shapes import records
 from yade_cases import launcher, table
 
 REPO = Path(__file__).resolve().parents[1]
@@ -210,3 +212,65 @@ def test_a_batch_keeps_the_earlier_logs_of_the_lines_it_runs_and_leaves_the_othe
     assert (logs / "b.log").read_text() == "b second\n" and not (logs / "b.earlier.log").exists()
     assert table.keep_logs(t, logs) == [logs / "b.earlier.log"]  # every line; a's log is already moved
     assert table.keep_logs(t, tmp_path / "none") == []  # no log folder yet: nothing to keep
+
+
+@contextlib.contextmanager
+def running(folder):
+    """Another process holding the run folder's lock, as a run does while it runs."""
+    folder.mkdir(parents=True, exist_ok=True)
+    code = ("import fcntl, sys, time; f = open(sys.argv[1], 'w'); fcntl.flock(f, fcntl.LOCK_EX); "
+            "print('held', flush=True); time.sleep(300)")
+    holder = subprocess.Popen([sys.executable, "-c", code, str(folder / records.RUN_LOCK)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline() == "held\n"
+        yield
+    finally:
+        holder.kill()
+        holder.wait()
+
+
+def test_a_run_folder_is_in_use_while_another_process_holds_its_lock(tmp_path):
+    run = tmp_path / "a"
+    assert not records.in_use(run)  # never run: no folder
+    with running(run):
+        assert records.in_use(run) and records.in_use(run)  # the probe takes nothing away
+    assert not records.in_use(run) and (run / records.RUN_LOCK).is_file()  # the holder ended: free
+    (run / records.RUN_LOCK).unlink()
+    run.mkdir(exist_ok=True)
+    assert not records.in_use(run) and not (run / records.RUN_LOCK).exists()  # the probe never creates it
+
+
+def test_a_batch_leaves_out_a_line_another_process_runs_and_its_live_log(tmp_path):
+    """Line 3's run folder is held by another process (a batch of its own runs it): the plan leaves
+    it out and does not touch the log that process writes; line 4 runs, its earlier log kept."""
+    t = write(tmp_path, "# two runs\ndescription sigma3\na 1e5\nb 2e5\n")
+    root = tmp_path / "runs"
+    logs = records.table_logs(t, "biaxial", root)
+    logs.mkdir(parents=True)
+    for run in "ab":
+        (logs / f"{run}.log").write_text(f"{run} live\n")
+    a = records.table_runs(t, "biaxial", root) / "a"
+    with running(a):
+        assert table.batch_plan(t, "yade_cases/biaxial.py", None, root) == (logs, [4], {3: a})
+        assert table.batch_plan(t, "biaxial", [3], root) == (logs, [], {3: a})
+    assert (logs / "a.log").read_text() == "a live\n" and not (logs / "a.earlier.log").exists()
+    assert (logs / "b.earlier.log").read_text() == "b live\n" and not (logs / "b.log").exists()
+    assert table.batch_plan(t, "biaxial", [3], root) == (logs, [3], {})  # free again: it runs
+    with pytest.raises(table.TableError, match=r"lines \[2\] are not runs of it \(its runs are lines 3-4\)"):
+        table.batch_plan(t, "biaxial", [2, 3], root)
+
+
+def test_batch_refuses_when_every_line_asked_is_running_elsewhere(tmp_path):
+    """scripts/batch on a line another process runs: exit 5 naming it, before yade-batch starts;
+    that process's log is left as it is."""
+    t = write(tmp_path, "description sigma3\nok 1e5\n")
+    env = {**os.environ, "RUNS_ROOT": str(tmp_path / "runs")}
+    log = records.table_logs(t, "biaxial", tmp_path / "runs") / "ok.log"
+    log.parent.mkdir(parents=True)
+    log.write_text("step 1\n")
+    with running(records.table_runs(t, "biaxial", tmp_path / "runs") / "ok"):
+        res = subprocess.run([str(REPO / "scripts" / "batch"), str(t), "yade_cases/biaxial.py", "--lines", "2"],
+                             cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
+    assert res.returncode == table.BUSY == 5, res.stderr
+    assert "line 2:" in res.stderr and "being run by another process" in res.stderr and "yade-batch" not in res.stdout
+    assert log.read_text() == "step 1\n" and not log.with_name("ok.earlier.log").exists()

@@ -31,7 +31,7 @@ from pathlib import Path
 from yade import O
 
 from shapes import records
-from yade_cases import export
+from yade_cases import export, table
 
 __all__ = ["Run", "run_dir", "plain_numbers", "save_state", "stop_after_step", "extends", "INTERRUPT", "EXIT",
            "LOADING_END", "EXTEND_FREE"]
@@ -90,7 +90,7 @@ def take_over(out: Path, params: dict, scene: str, label: str) -> None:
                          f"loading ({' or '.join(LOADING_END)} larger; {', '.join(EXTEND_FREE)} free)")
     tmp = out.parent / f".{out.name}.copy-{os.getpid()}"
     shutil.rmtree(tmp, ignore_errors=True)
-    shutil.copytree(src, tmp, ignore=shutil.ignore_patterns(".lock", "analysis.*"))
+    shutil.copytree(src, tmp, ignore=shutil.ignore_patterns(records.RUN_LOCK, "analysis.*"))
     try:
         tmp.rename(out)  # fails if another process took it over first, or out holds files
     except OSError:
@@ -103,7 +103,7 @@ def take_over(out: Path, params: dict, scene: str, label: str) -> None:
 
 #: Exit statuses: done, a parameter refused before any work, stopped by a guard, refused by a
 #: physical limit (stiffness, steps), the folder locked by another process, stopped by a signal.
-EXIT = {"done": 0, "bad_parameter": 2, "stopped": 3, "refused": 4, "locked": 5, "interrupted": 130,
+EXIT = {"done": 0, "bad_parameter": 2, "stopped": 3, "refused": 4, "locked": table.BUSY, "interrupted": 130,
         "killed_for_test": 75}
 
 
@@ -192,7 +192,7 @@ class Run:
         take_over(self.out, {**params, **identity}, name, self.label)
         self.source = None
         self.out.mkdir(exist_ok=True)
-        self._lock = open(self.out / ".lock", "w")
+        self._lock = open(self.out / records.RUN_LOCK, "w")
         try:
             fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:

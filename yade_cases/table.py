@@ -15,10 +15,12 @@ Command line (what ``scripts/sbatch-array`` runs)::
 
     python -m yade_cases.table TABLE SCRIPT      # prints the sbatch command for every run of TABLE
     python -m yade_cases.table --check TABLE     # checks every line; exit 2 naming the first fault
-    python -m yade_cases.table --check TABLE --keep-logs LOGS [--lines 3-5,8]
-        # ... and before a batch runs those lines (default all): each one's log LOGS/<description>.log
-        # goes to the end of LOGS/<description>.earlier.log (yade-batch's --log overwrites a log:
-        # a resumed or re-collected run once lost its earlier segments' output)
+    python -m yade_cases.table --check TABLE --batch SCENE [--lines 3-5,8]
+        # ... and before scripts/batch runs those lines (default all) in SCENE (:func:`batch_plan`):
+        # prints the log folder, then the lines to run; a line whose run folder another process is
+        # running is left out (exit 5 when none is left); each other one's log goes to the end of
+        # <description>.earlier.log (yade-batch's --log overwrites a log: a resumed or re-collected
+        # run once lost its earlier segments' output)
 """
 from __future__ import annotations
 
@@ -28,9 +30,16 @@ import re
 import sys
 from pathlib import Path
 
+from shapes import records
+
 DESCRIPTION = "description"
 _SAFE_NAME = re.compile(r"[A-Za-z0-9_.+=-]+")
 _COMMENT = re.compile(r"\s*#.*")
+
+
+#: Exit status of a run refused because another process runs its folder (yade_cases/runfolder.py
+#: ``EXIT["locked"]``), and of ``--check --batch`` when every line asked is being run so.
+BUSY = 5
 
 
 class TableError(ValueError):
@@ -254,6 +263,34 @@ def keep_logs(path: str | Path, logs: str | Path, lines=None) -> list[Path]:
     return out
 
 
+def batch_plan(path: str | Path, scene: str | Path, lines=None, root: str | Path | None = None):
+    """What ``scripts/batch`` runs of the table in ``scene`` (its file or name), before it starts:
+    the physical ``lines`` asked (default every run), less those whose run folder another process
+    is running now (:func:`shapes.records.in_use`: its job would be refused, and yade-batch's log
+    would truncate the log that process is writing); the logs of the lines left go to their
+    ``.earlier.log`` (:func:`keep_logs`).
+
+    Returns
+    -------
+    logs : pathlib.Path
+        The log folder (:func:`shapes.records.table_logs`).
+    todo : list of int
+        The lines to run, ascending.
+    busy : dict
+        The lines left out, ``{line: run folder}``.
+    """
+    rows = {r["line"]: r[DESCRIPTION] for r in read_all(path)}
+    if lines is not None and (unknown := sorted(set(lines) - set(rows))):
+        raise TableError(f"table {path}: lines {unknown} are not runs of it (its runs are lines "
+                         f"{line_ranges(sorted(rows))}); give the physical line numbers of its runs")
+    runs, logs = records.table_runs(path, scene, root), records.table_logs(path, scene, root)
+    asked = sorted(rows if lines is None else set(lines))
+    busy = {k: runs / rows[k] for k in asked if records.in_use(runs / rows[k])}
+    todo = [k for k in asked if k not in busy]
+    keep_logs(path, logs, todo)
+    return logs, todo, busy
+
+
 def sbatch_command(path: str | Path, script: str | Path, lines=None) -> list[str]:
     """The ``sbatch`` command that runs every line of the table (or only its physical ``lines``) as
     one array task each (after checking every line)."""
@@ -275,15 +312,24 @@ def main(argv=None) -> int:
     ap.add_argument("table")
     ap.add_argument("script", nargs="?", help="the scene, e.g. yade_cases/biaxial.py")
     ap.add_argument("--line", type=int, help="with --check: check this line only")
-    ap.add_argument("--keep-logs", metavar="LOGS", help="with --check: before a batch, move the logs in LOGS of the "
-                    "lines it runs to the end of their <description>.earlier.log")
-    ap.add_argument("--lines", help="with --keep-logs: the lines the batch runs (yade-batch's --lines; default all)")
+    ap.add_argument("--batch", metavar="SCENE", help="with --check: before scripts/batch runs the table in SCENE, "
+                    "print its log folder and the lines to run (those another process runs left out), and move "
+                    "their logs to the end of <description>.earlier.log")
+    ap.add_argument("--lines", help="with --batch: the lines asked (yade-batch's --lines; default all)")
     a = ap.parse_args(argv)
     try:
         if a.check:
             read_line(a.table, a.line) if a.line is not None else read_all(a.table)
-            if a.keep_logs:
-                keep_logs(a.table, a.keep_logs, parse_ranges(a.lines) if a.lines else None)
+            if a.batch:
+                logs, todo, busy = batch_plan(a.table, a.batch, parse_ranges(a.lines) if a.lines else None)
+                for k, run in busy.items():
+                    print(f"warning: table {a.table} line {k}: {run} is being run by another "
+                          "process (its lock is held); left out of this batch, its log left alone", file=sys.stderr)
+                if not todo:
+                    print(f"error: table {a.table}: every line asked is being run by another process; wait for "
+                          "it, or ask for other lines", file=sys.stderr)
+                    return BUSY
+                print(f"{logs}\n{line_ranges(todo)}")
             return 0
         if a.script is None:
             ap.error("give the scene script (e.g. yade_cases/biaxial.py)")

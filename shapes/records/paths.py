@@ -5,7 +5,8 @@ One home for each root, so every stage and script agrees:
 - :data:`REPO` -- the repository's root (the folder holding ``shapes/``);
 - :func:`runs_root` -- the run folders, ``$RUNS_ROOT`` or else ``runs/`` in the repository
   (local bulk, never committed); :func:`table_runs` -- those of one table in one scene,
-  ``<runs root>/<scene>/<table>/<description>``;
+  ``<runs root>/<scene>/<table>/<description>``; :func:`in_use` -- whether a run folder's
+  :data:`RUN_LOCK` is held by a process running it;
 - :func:`samples_root` -- compacted samples shared between tables, ``$SAMPLES_ROOT`` or else
   ``samples/`` under the runs root;
 - :data:`RESULTS` -- the committed results, ``results/`` in the repository.
@@ -16,11 +17,12 @@ never carry the location of the checkout that made them.
 """
 from __future__ import annotations
 
+import fcntl
 import os
 from pathlib import Path
 
 __all__ = ["REPO", "RESULTS", "STUDIES", "runs_root", "table_runs", "table_logs", "samples_root", "collected_copy", "portable", "portable_path",
-           "outside_of"]
+           "outside_of", "RUN_LOCK", "in_use"]
 
 #: The repository's root.
 REPO = Path(__file__).resolve().parents[2]
@@ -29,6 +31,9 @@ RESULTS = REPO / "results"
 #: A study table's committed outputs, ``<STUDIES>/<table>/``, its collected runs' small files in
 #: ``<STUDIES>/<table>/runs/<run>/`` (studies/chunks.py).
 STUDIES = RESULTS / "studies"
+#: The file in a run folder that the process running it holds locked (``fcntl.flock``, exclusive)
+#: while it runs (yade_cases/runfolder.py); a second process on the folder is refused.
+RUN_LOCK = ".lock"
 
 
 def runs_root() -> Path:
@@ -64,6 +69,33 @@ def table_runs(table: str | Path, scene: str | Path, root: str | Path | None = N
     pathlib.Path
     """
     return (Path(root) if root is not None else runs_root()) / Path(scene).stem / Path(table).stem
+
+
+def in_use(folder: str | Path) -> bool:
+    """Whether a process holds the run folder's :data:`RUN_LOCK` now (it is running that run).
+
+    Parameters
+    ----------
+    folder : str or pathlib.Path
+        A run folder; one without the lock file (never run) is not in use.
+
+    Returns
+    -------
+    bool
+        True when an exclusive ``flock`` on the lock file is refused. The probe takes and at once
+        releases the lock; it never creates the file.
+    """
+    try:
+        fd = os.open(Path(folder) / RUN_LOCK, os.O_RDONLY)
+    except FileNotFoundError:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return True
+    finally:
+        os.close(fd)  # closing releases a lock the probe took
+    return False
 
 
 def table_logs(table: str | Path, scene: str | Path, root: str | Path | None = None) -> Path:
