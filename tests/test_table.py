@@ -235,8 +235,7 @@ def test_a_run_folder_is_in_use_while_another_process_holds_its_lock(tmp_path):
     with running(run):
         assert records.in_use(run) and records.in_use(run)  # the probe takes nothing away
     assert not records.in_use(run) and (run / records.RUN_LOCK).is_file()  # the holder ended: free
-    (run / records.RUN_LOCK).unlink()
-    run.mkdir(exist_ok=True)
+    (run / records.RUN_LOCK).unlink()  # a folder without the lock file
     assert not records.in_use(run) and not (run / records.RUN_LOCK).exists()  # the probe never creates it
 
 
