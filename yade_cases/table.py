@@ -263,6 +263,15 @@ def keep_logs(path: str | Path, logs: str | Path, lines=None) -> list[Path]:
     return out
 
 
+def _asked(path, every: list[int], lines=None) -> list[int]:
+    """The physical ``lines`` asked of a table whose runs are on lines ``every`` (ascending), sorted
+    and once each; all of ``every`` when ``lines`` is None. A line that is not a run is refused."""
+    if lines is not None and (unknown := sorted(set(lines) - set(every))):
+        raise TableError(f"table {path}: lines {unknown} are not runs of it (its runs are lines {line_ranges(every)}); "
+                         "give the physical line numbers of its runs")
+    return list(every) if lines is None else sorted(set(lines))
+
+
 def batch_plan(path: str | Path, scene: str | Path, lines=None, root: str | Path | None = None):
     """What ``scripts/batch`` runs of the table in ``scene`` (its file or name), before it starts:
     the physical ``lines`` asked (default every run), less those whose run folder another process
@@ -280,11 +289,8 @@ def batch_plan(path: str | Path, scene: str | Path, lines=None, root: str | Path
         The lines left out, ``{line: run folder}``.
     """
     rows = {r["line"]: r[DESCRIPTION] for r in read_all(path)}
-    if lines is not None and (unknown := sorted(set(lines) - set(rows))):
-        raise TableError(f"table {path}: lines {unknown} are not runs of it (its runs are lines "
-                         f"{line_ranges(sorted(rows))}); give the physical line numbers of its runs")
+    asked = _asked(path, sorted(rows), lines)
     runs, logs = records.table_runs(path, scene, root), records.table_logs(path, scene, root)
-    asked = sorted(rows if lines is None else set(lines))
     busy = {k: runs / rows[k] for k in asked if records.in_use(runs / rows[k])}
     todo = [k for k in asked if k not in busy]
     keep_logs(path, logs, todo)
@@ -294,11 +300,7 @@ def batch_plan(path: str | Path, scene: str | Path, lines=None, root: str | Path
 def sbatch_command(path: str | Path, script: str | Path, lines=None) -> list[str]:
     """The ``sbatch`` command that runs every line of the table (or only its physical ``lines``) as
     one array task each (after checking every line)."""
-    every = [r["line"] for r in read_all(path)]
-    if lines is not None and (unknown := sorted(set(lines) - set(every))):
-        raise TableError(f"table {path}: lines {unknown} are not runs of it (its runs are lines {line_ranges(every)}); "
-                         "give the physical line numbers of its runs")
-    lines = every if lines is None else sorted(set(lines))
+    lines = _asked(path, [r["line"] for r in read_all(path)], lines)
     if not lines:
         raise TableError(f"table {path}: no runs below the header; add a line per run")
     return ["sbatch", f"--array={line_ranges(lines)}", "scripts/slurm-array", str(path), str(script)]
