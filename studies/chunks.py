@@ -28,7 +28,8 @@ resumes from its last snapshot). Then ``results/studies/<table>/summary.csv`` an
 table of the cells with their 95 % intervals (``headline.md``) are rebuilt from every collected
 line (:mod:`analysis.study_summary`, :mod:`analysis.headline`), with the size convergence (:mod:`analysis.size`)
 the loading length (:mod:`analysis.strain_length`) and the critical state on the seeds' mean curves
-(:mod:`analysis.ensemble`). Exit status: 0 when the chunk's lines were
+(:mod:`analysis.ensemble`), when the chunk collected a line: one that collected none leaves them,
+and their provenance, as they were (:func:`summarise`). Exit status: 0 when the chunk's lines were
 all collected, 1 when some were not (named), 2 on bad input, :data:`STOPPED` when the wall limit
 stopped the batch, :data:`NOTHING_FITS` when ``--finish`` found no line to start, :data:`INTERRUPTED`
 when SIGTERM or SIGINT stopped it (its batch's runs checkpointed first).
@@ -421,6 +422,17 @@ def collect(run_folder: Path, out: Path, line: dict, table: Path) -> Path:
     return dest
 
 
+def summarise(out: Path) -> None:
+    """Rebuild a study's summaries from every run collected under ``out/runs``: the run table, the
+    cells' intervals, the size convergence (a one-size table gets its per-size intervals only), the runs
+    longer than 40 % judged at 40 % too (written only when there are some), and each cell's critical
+    state on its seeds' mean curves (cells of two seeds or more). Called only after a chunk collected a
+    line, so that a chunk which collected nothing leaves the summaries and their provenance as they were."""
+    for module in ("analysis.study_summary", "analysis.headline", "analysis.size", "analysis.strain_length",
+                   "analysis.ensemble"):
+        subprocess.run([sys.executable, "-m", module, str(out / "runs"), "--out", str(out)], check=False, cwd=records.REPO)
+
+
 def finished(run_folder: Path) -> bool:
     """A run that ended (done, or stopped by a guard): its summary says so."""
     try:
@@ -622,14 +634,11 @@ def main(argv=None) -> int:
             continue
         subprocess.run([sys.executable, "-m", "analysis.analyze", str(folder)], check=False, cwd=records.REPO)
         collect(folder, out, ln, table)
-    for module in ("analysis.study_summary", "analysis.headline", "analysis.size", "analysis.strain_length",
-                   "analysis.ensemble"):
-        # the run table, the cells' intervals, the size convergence (a one-size table gets its per-size
-        # intervals only), the runs longer than 40 % judged at 40 % too (written only when there are some),
-        # and each cell's critical state on its seeds' mean curves (cells of two seeds or more)
-        subprocess.run([sys.executable, "-m", module, str(out / "runs"), "--out", str(out)], check=False, cwd=records.REPO)
+    if len(missing) < len(chunk):
+        summarise(out)
     print(f"[chunk] {len(chunk) - len(missing)} of {len(chunk)} lines collected in {(time.time() - t0) / 3600:.2f} h"
-          + (f"; not finished (the next call resumes them): {', '.join(missing)}" if missing else ""), flush=True)
+          + (f"; not finished (the next call resumes them): {', '.join(missing)}" if missing else "")
+          + ("; the study's summaries are left as they were" if len(missing) == len(chunk) else ""), flush=True)
     if stopped in ("SIGTERM", "SIGINT"):
         return INTERRUPTED
     return STOPPED if stopped and missing else 1 if missing else 0

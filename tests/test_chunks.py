@@ -361,6 +361,37 @@ def test_until_done_runs_chunk_after_chunk_and_a_later_call_has_nothing_left(tmp
     assert chunks.main(args + ["--until-done"]) == 1 and asked[-1] == [5]
 
 
+def test_the_summaries_are_rebuilt_after_a_chunk_that_collected_a_line_and_left_after_one_that_did_not(
+        tmp_path, monkeypatch):
+    """A chunk whose batch finished line 'a' rebuilds the study's summaries once; a chunk stopped
+    with 'b' unfinished (checkpointed) collects nothing and leaves them, and their provenance, as
+    they were (before, such a chunk rewrote them with a new commit and time)."""
+    t, scene, runs_root, out = toy_study(tmp_path, monkeypatch, "description n strain sigma3\na 400 0.4 1.6e6\n"
+                                         "b 400 0.4 1.6e6\n")
+
+    def fake_batch(cmd, env, stop_after):
+        name = {"2": "a", "3": "b"}[cmd[cmd.index("--lines") + 1]]
+        f = runs_root / "scene" / "s" / name
+        f.mkdir(parents=True, exist_ok=True)
+        (f / "params.json").write_text("{}")
+        if name == "a":
+            (f / "summary.json").write_text(json.dumps({"status": "done"}))
+            (f / "history.csv").write_text("x,wall_seconds\n0.4,100\n")
+            return False
+        (f / "summary.json").write_text(json.dumps({"status": "interrupted by SIGTERM"}))
+        (f / "history.csv").write_text("x,wall_seconds\n0.1,100\n")
+        (f / "checkpoint.json").write_text(json.dumps({"n_rows": 1}))
+        return True
+
+    summarised = []
+    monkeypatch.setattr(chunks, "run_batch", fake_batch)
+    monkeypatch.setattr(chunks, "summarise", summarised.append)
+    args = [str(t), str(scene), "--out", str(out), "--hours", "0.001", "--cores", "1"]
+    assert chunks.main(args) == 0 and summarised == [out]  # line a collected
+    assert chunks.main(args) == chunks.STOPPED and summarised == [out]  # line b stopped: no second rebuild
+    assert not chunks.collected(out, chunks.launcher.table_lines(t)[1])
+
+
 def test_an_interrupted_chunk_collects_what_finished_and_until_done_starts_no_other(tmp_path, monkeypatch):
     """The batch stopped by a signal after line 'a' finished: 'a' is collected, the call returns
     INTERRUPTED and --until-done does not go on to 'b'."""
