@@ -22,9 +22,11 @@ strain of a biaxial line, the shear strain of a direct shear's sheared zone, :fu
 preparation, with a coefficient taken from the lines of this table already done (their measured
 wall time; per template, since clumps and discs differ beyond their spheres: :func:`calibrate_each`),
 else :data:`DEFAULT_COST`.
-After the runs, each finished one (done, or stopped by a guard: its summary says so) is analysed
-(:mod:`analysis.analyze`) and collected; a run that did not finish is left to the next call (it
-resumes from its last snapshot). Then ``results/studies/<table>/summary.csv`` and the headline
+Each run is analysed (:mod:`analysis.analyze`) and collected as soon as it has ended (done, or
+stopped by a guard: its summary says so, and its process no longer holds the folder's lock), while
+the batch's other runs go on (the chunk looks every :data:`POLL_SECONDS`); a run that did not
+finish is left to the next call (it resumes from its last snapshot). After each collection
+``results/studies/<table>/summary.csv`` and the headline
 table of the cells with their 95 % intervals (``headline.md``) are rebuilt from every collected
 line (:mod:`analysis.study_summary`, :mod:`analysis.headline`), with the size convergence (:mod:`analysis.size`)
 the loading length (:mod:`analysis.strain_length`) and the critical state on the seeds' mean curves
@@ -106,6 +108,9 @@ MIN_CHUNK_SECONDS = 600.0
 #: A ``--deadline`` stops the batch this long before it (s), for the runs' checkpoints and the
 #: collection of the finished lines, so that the call has ended by then.
 DEADLINE_MARGIN_SECONDS = 300.0
+#: How often a chunk looks for runs of its batch that have ended, to collect them at once (s).
+#: Before, a line that ended an hour before its partner waited that hour uncollected.
+POLL_SECONDS = 60.0
 
 
 
@@ -311,8 +316,9 @@ def _raise_signalled(signum, frame):
     raise _Signalled(signal.Signals(signum).name)
 
 
-def run_batch(cmd: list, env: dict, stop_after: float) -> str | None:
-    """Run the batch command ``cmd``; if it is still running after ``stop_after`` seconds, or the
+def run_batch(cmd: list, env: dict, stop_after: float, on_poll=None) -> str | None:
+    """Run the batch command ``cmd``, calling ``on_poll()`` (if given) every :data:`POLL_SECONDS`
+    while it runs; if it is still running after ``stop_after`` seconds, or the
     chunk itself gets SIGTERM or SIGINT (Ctrl-C, a cluster's or a session's end), stop it: SIGTERM
     to it and every process below it at once (yade-batch then starts no further job; each run
     checkpoints between two steps and exits, :mod:`yade_cases.runfolder`), and wait until all have
@@ -327,7 +333,16 @@ def run_batch(cmd: list, env: dict, stop_after: float) -> str | None:
     proc = None
     try:
         proc = subprocess.Popen(cmd, env=env, cwd=records.REPO, start_new_session=True)
-        proc.wait(timeout=stop_after)
+        end = time.time() + stop_after
+        while True:
+            try:
+                proc.wait(timeout=max(0.0, min(POLL_SECONDS, end - time.time())))
+                break
+            except subprocess.TimeoutExpired:
+                if time.time() >= end:
+                    raise
+                if on_poll is not None:
+                    on_poll()
         if left := group_members(proc.pid):
             print(f"[chunk] the batch ended leaving {len(left)} process(es) of it running: stopping them (a run "
                   "checkpoints; the next call resumes it)", flush=True)
@@ -433,6 +448,33 @@ def summarise(out: Path) -> None:
         subprocess.run([sys.executable, "-m", module, str(out / "runs"), "--out", str(out)], check=False, cwd=records.REPO)
 
 
+class Taken:
+    """The lines of a chunk collected so far; calling it collects each line whose run has ended
+    since (:func:`finished` and no longer :func:`shapes.records.in_use`: its process has written
+    everything) and then rebuilds the summaries (:func:`summarise`). A call cut short by a signal
+    (the chunk's, during the analysis or the summaries) leaves what it did not end to the next call:
+    an interrupted collection is redone, an interrupted rebuild too."""
+
+    def __init__(self, chunk: list[dict], runs: Path, out: Path, table: Path):
+        self.chunk, self.runs, self.out, self.table = chunk, runs, out, table
+        self.lines: list[dict] = []
+        self.stale = False  # a line collected since the summaries were last rebuilt
+
+    def __call__(self) -> None:
+        for ln in self.chunk:
+            folder = self.runs / ln["description"]
+            if ln in self.lines or not finished(folder) or records.in_use(folder):
+                continue
+            subprocess.run([sys.executable, "-m", "analysis.analyze", str(folder)], check=False, cwd=records.REPO)
+            collect(folder, self.out, ln, self.table)
+            self.lines.append(ln)
+            self.stale = True
+            print(f"[chunk] {ln['description']} ended: collected ({len(self.lines)} of {len(self.chunk)})", flush=True)
+        if self.stale:
+            summarise(self.out)
+            self.stale = False
+
+
 def finished(run_folder: Path) -> bool:
     """A run that ended (done, or stopped by a guard): its summary says so."""
     try:
@@ -531,8 +573,8 @@ def main(argv=None) -> int:
                     help="run only the lines whose description matches REGEX (e.g. _n800_: a pair of another table's "
                          "lines first); the summary and headline still cover every collected line")
     ap.add_argument("--until-done", action="store_true",
-                    help="run chunk after chunk until every line is collected (the workflow's mode; each chunk is "
-                         "collected as it ends, so a stop loses at most the chunk in progress)")
+                    help="run chunk after chunk until every line is collected (the workflow's mode; each line is "
+                         "collected as its run ends, so a stop loses at most the runs in progress, which checkpoint)")
     ap.add_argument("--finish", action="store_true",
                     help="start only the lines expected to end within the budget, passing longer ones over (a machine "
                          "whose run folders do not outlive the session, where a line stopped at the wall limit is lost; "
@@ -623,22 +665,15 @@ def main(argv=None) -> int:
     if a.dry_run:
         return 0
     runs, t0 = records.table_runs(table, scene), time.time()
+    taken = Taken(chunk, runs, out, table)
     stopped = run_batch([str(records.REPO / "scripts" / "batch"), str(table), str(scene),
                          "--lines", ",".join(str(ln["line"]) for ln in chunk)],
-                        {**os.environ, "JOBS": str(a.cores)}, stop_after * 3600)
-    missing = []
-    for ln in chunk:
-        folder = runs / ln["description"]
-        if not finished(folder):
-            missing.append(ln["description"])
-            continue
-        subprocess.run([sys.executable, "-m", "analysis.analyze", str(folder)], check=False, cwd=records.REPO)
-        collect(folder, out, ln, table)
-    if len(missing) < len(chunk):
-        summarise(out)
-    print(f"[chunk] {len(chunk) - len(missing)} of {len(chunk)} lines collected in {(time.time() - t0) / 3600:.2f} h"
+                        {**os.environ, "JOBS": str(a.cores)}, stop_after * 3600, on_poll=taken)
+    taken()
+    missing = [ln["description"] for ln in chunk if ln not in taken.lines]
+    print(f"[chunk] {len(taken.lines)} of {len(chunk)} lines collected in {(time.time() - t0) / 3600:.2f} h"
           + (f"; not finished (the next call resumes them): {', '.join(missing)}" if missing else "")
-          + ("; the study's summaries are left as they were" if len(missing) == len(chunk) else ""), flush=True)
+          + ("" if taken.lines else "; the study's summaries are left as they were"), flush=True)
     if stopped in ("SIGTERM", "SIGINT"):
         return INTERRUPTED
     return STOPPED if stopped and missing else 1 if missing else 0

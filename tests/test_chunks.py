@@ -337,7 +337,7 @@ def test_until_done_runs_chunk_after_chunk_and_a_later_call_has_nothing_left(tmp
                                          "b 400 0.4 1.6e6\nc 400 0.4 1.6e6\n")
     asked = []
 
-    def fake_batch(cmd, env, stop_after):
+    def fake_batch(cmd, env, stop_after, on_poll=None):
         lines = [int(x) for x in cmd[cmd.index("--lines") + 1].split(",")]
         asked.append(lines)
         for ln in chunks.launcher.table_lines(t):
@@ -369,7 +369,7 @@ def test_the_summaries_are_rebuilt_after_a_chunk_that_collected_a_line_and_left_
     t, scene, runs_root, out = toy_study(tmp_path, monkeypatch, "description n strain sigma3\na 400 0.4 1.6e6\n"
                                          "b 400 0.4 1.6e6\n")
 
-    def fake_batch(cmd, env, stop_after):
+    def fake_batch(cmd, env, stop_after, on_poll=None):
         name = {"2": "a", "3": "b"}[cmd[cmd.index("--lines") + 1]]
         f = runs_root / "scene" / "s" / name
         f.mkdir(parents=True, exist_ok=True)
@@ -392,6 +392,51 @@ def test_the_summaries_are_rebuilt_after_a_chunk_that_collected_a_line_and_left_
     assert not chunks.collected(out, chunks.launcher.table_lines(t)[1])
 
 
+def test_a_line_is_collected_when_its_run_ends_while_the_batch_s_other_runs_go_on(tmp_path, monkeypatch):
+    """A stand-in batch whose run 'a' ends (its summary says done, it writes its provenance last and
+    releases the folder's lock) while run 'b' waits until 'a' is collected: the chunk collects 'a'
+    during the batch, not at its end (before, 'b' would wait in vain), and never before 'a' released
+    its lock (its provenance, written after the summary, is collected); the summaries are rebuilt
+    after each collection."""
+    t, scene, runs_root, out = toy_study(tmp_path, monkeypatch, "description n strain sigma3\na 400 0.4 1.6e6\n"
+                                         "b 400 0.4 1.6e6\n")
+    runs = runs_root / "scene" / "s"
+    job = tmp_path / "job.py"
+    job.write_text(
+        "import fcntl, json, pathlib, sys, time\n"
+        "name, runs, out = sys.argv[1], pathlib.Path(sys.argv[2]), pathlib.Path(sys.argv[3])\n"
+        "f = runs / name\n"
+        "f.mkdir(parents=True, exist_ok=True)\n"
+        "lock = open(f / '.lock', 'w')\n"
+        "fcntl.flock(lock, fcntl.LOCK_EX)\n"
+        "(f / 'params.json').write_text('{}')\n"
+        "(f / 'history.csv').write_text('x,wall_seconds\\n0.4,100\\n')\n"
+        "if name == 'b':  # b goes on until a is collected (20 s at most)\n"
+        "    end = time.time() + 20\n"
+        "    while not (out / 'runs' / 'a' / 'line.json').exists() and time.time() < end:\n"
+        "        time.sleep(0.05)\n"
+        "    (f / 'saw_a.txt').write_text(str((out / 'runs' / 'a' / 'line.json').exists()))\n"
+        "(f / 'summary.json').write_text(json.dumps({'status': 'done'}))\n"
+        "time.sleep(1.0)  # the run writes its provenance after its summary, then exits\n"
+        "(f / 'provenance.json').write_text('{}')\n")
+    batch = tmp_path / "batch.py"
+    batch.write_text(f"import subprocess, sys\nprocs = [subprocess.Popen([sys.executable, {str(job)!r}, name, "
+                     f"{str(runs)!r}, {str(out)!r}]) for name in ('a', 'b')]\n"
+                     "sys.exit(max(p.wait() for p in procs))\n")
+    real = chunks.run_batch
+    monkeypatch.setattr(chunks, "run_batch", lambda cmd, env, stop_after, on_poll=None:
+                        real([chunks.sys.executable, str(batch)], env, stop_after, on_poll=on_poll))
+    monkeypatch.setattr(chunks, "POLL_SECONDS", 0.2)
+    summarised = []
+    monkeypatch.setattr(chunks, "summarise", summarised.append)
+    args = [str(t), str(scene), "--out", str(out), "--hours", "1", "--cores", "2"]
+    assert chunks.main(args) == 0
+    assert (runs / "b" / "saw_a.txt").read_text() == "True"  # a was collected while b ran
+    assert (out / "runs" / "a" / "provenance.json").is_file()  # not before a's run had ended
+    assert all(chunks.collected(out, ln) for ln in chunks.launcher.table_lines(t))
+    assert summarised == [out, out]  # once after a, once after b
+
+
 def test_an_interrupted_chunk_collects_what_finished_and_until_done_starts_no_other(tmp_path, monkeypatch):
     """The batch stopped by a signal after line 'a' finished: 'a' is collected, the call returns
     INTERRUPTED and --until-done does not go on to 'b'."""
@@ -399,7 +444,7 @@ def test_an_interrupted_chunk_collects_what_finished_and_until_done_starts_no_ot
                                          "b 400 0.4 1.6e6\n")
     asked = []
 
-    def fake_batch(cmd, env, stop_after):
+    def fake_batch(cmd, env, stop_after, on_poll=None):
         asked.append(cmd[cmd.index("--lines") + 1])
         f = runs_root / "scene" / "s" / "a"
         f.mkdir(parents=True, exist_ok=True)
@@ -420,7 +465,7 @@ def test_until_done_goes_on_after_a_stopped_chunk_that_advanced_and_ends_on_one_
     t, scene, runs_root, out = toy_study(tmp_path, monkeypatch, "description n strain sigma3\nlong 400 0.4 1.6e6\n")
     folder, xs = runs_root / "scene" / "s" / "long", [0.1, 0.3, 0.4]
 
-    def fake_batch(cmd, env, stop_after):
+    def fake_batch(cmd, env, stop_after, on_poll=None):
         folder.mkdir(parents=True, exist_ok=True)
         x = xs.pop(0) if xs else 0.0
         (folder / "history.csv").write_text(f"x,wall_seconds\n{x},100\n")
@@ -474,7 +519,7 @@ def test_a_deadline_cuts_the_chunk_and_until_done_starts_none_after_it(tmp_path,
     limits, clock = [], [1000.0]
     monkeypatch.setattr(chunks.time, "time", lambda: clock[0])
 
-    def fake_batch(cmd, env, stop_after):  # a line that is never done: each call runs to its limit
+    def fake_batch(cmd, env, stop_after, on_poll=None):  # a line that is never done: each call runs to its limit
         limits.append(stop_after)
         folder = runs_root / "scene" / "s" / "long"
         folder.mkdir(parents=True, exist_ok=True)
@@ -527,6 +572,6 @@ def test_a_chunk_in_a_second_scene_never_collects_the_first_scenes_finished_run(
     line = chunks.launcher.table_lines(t)[0]
     assert chunks.left_fractions(t, "biaxial", [line]) == {"a": 0.0}  # begun and finished, for the walls
     assert chunks.left_fractions(t, scene, [line]) == {"a": 1.0}  # not begun, for this scene
-    monkeypatch.setattr(chunks, "run_batch", lambda cmd, env, stop_after: False)
+    monkeypatch.setattr(chunks, "run_batch", lambda cmd, env, stop_after, on_poll=None: False)
     assert chunks.main([str(t), str(scene), "--out", str(out), "--cores", "1"]) == 1
     assert not chunks.collected(out, line) and not (out / "runs" / "a").exists()
