@@ -8,9 +8,10 @@ the SHA-256 of its cells). Those are small and committed; the snapshots and YADE
 the run folder (``$RUNS_ROOT/<scene>/<table>/<description>``: :func:`shapes.records.table_runs`; not committed). A line whose cells changed
 since it was collected is not done (its old outputs are replaced when it is collected again).
 
-Each call runs the next *chunk*: the lines not yet done, in table order, as many as the cost
-estimate (:func:`estimate_seconds`) fits into ``H`` hours on ``C`` cores (yade-batch keeps ``C``
-one-thread jobs busy; :func:`plan` simulates that), and every core's first line whatever its length.
+Each call runs the next *chunk*: the lines not yet done, those begun first and each group in
+table order, as many as the cost estimate (:func:`estimate_seconds`) lets start on ``C`` cores
+within ``H`` hours early enough to pass their preparation (yade-batch keeps ``C`` one-thread jobs
+busy; :func:`plan` simulates that), and every core's first line whatever its length.
 No call runs longer than its wall limit (``--stop-after``, 1.1 ``H`` by default, and no later than
 ``--deadline``, a time of day: :func:`deadline_seconds`): then the batch is
 stopped (:func:`run_batch`), its runs checkpoint between two steps, and the next call resumes
@@ -103,7 +104,8 @@ NOTHING_FITS = 4
 INTERRUPTED = 130
 #: A run still alive this long after the stop signal is killed (s); checkpointing takes seconds.
 STOP_GRACE = 600.0
-#: The shortest chunk a ``--deadline`` still starts (s): less would checkpoint before it computed.
+#: The shortest chunk a ``--deadline`` still starts (s): less would checkpoint before it computed;
+#: also the loading a line must get past its preparation for :func:`plan` to start it late in a chunk.
 MIN_CHUNK_SECONDS = 600.0
 #: A ``--deadline`` stops the batch this long before it (s), for the runs' checkpoints and the
 #: collection of the finished lines, so that the call has ended by then.
@@ -191,10 +193,16 @@ def estimate_seconds(line: dict, cost: dict, left: float = 1.0) -> float:
     (``loading``, ``preparation``), or one per template as :func:`calibrate_each` gives.
     ``left``: the fraction of the loading still to run (a run resumed from a checkpoint, whose
     preparation is done: :func:`left_fraction`); 1 for a line not begun."""
+    return sum(estimate_parts(line, cost, left))
+
+
+def estimate_parts(line: dict, cost: dict, left: float = 1.0) -> tuple[float, float]:
+    """:func:`estimate_seconds` as (loading, preparation) seconds; the preparation is 0 for a run
+    resumed from a checkpoint (``left`` < 1)."""
     if "loading" not in cost:
         cost = cost.get(str(line.get("templates", "")), cost[""])
     load, prep = work(line)
-    return cost["loading"] * load * left + (cost["preparation"] * prep if left >= 1.0 else 0.0)
+    return cost["loading"] * load * left, (cost["preparation"] * prep if left >= 1.0 else 0.0)
 
 
 def left_fraction(run_folder: Path, line: dict) -> float:
@@ -253,23 +261,28 @@ def calibrate_each(done: list[tuple[dict, float]]) -> dict:
 
 def plan(todo: list[dict], hours: float, cores: int, cost: dict, left: dict | None = None,
          finish: bool = False) -> tuple[list[dict], float]:
-    """The next chunk: the first lines of ``todo`` whose simulated schedule (each line to the
-    first free core, in order) ends within ``hours``, and every core's first line whatever its
-    length (the wall limit stops it, a later call resumes it). With ``finish``, only lines
-    expected to end within ``hours``, the longer ones passed over for the next that fit (where a
-    stopped line's run folder would not outlive the session). ``left``: description -> fraction
-    of the loading still to run (:func:`left_fraction`; 1 when absent). Returns the lines and the
-    schedule's estimated length (s; 0 for no line)."""
+    """The next chunk, from a simulated schedule (each line to the first free core): the lines
+    begun (``left`` < 1: their checkpoints wait in run folders) before the others, each group in
+    ``todo``'s order, as long as a core is free early enough for the line's preparation (which
+    is not checkpointed) and :data:`MIN_CHUNK_SECONDS` of its loading before ``hours`` end; a line
+    that does not end by then is stopped at the wall limit, and a later call resumes it, so no
+    core waits idle for the chunk's end. Every core's first line is taken whatever its length.
+    With ``finish``, only lines expected to end within ``hours``, the longer ones passed over for
+    the next that fit (where a stopped line's run folder would not outlive the session).
+    ``left``: description -> fraction of the loading still to run (:func:`left_fraction`; 1 when
+    absent). Returns the lines and the schedule's estimated length (s; 0 for no line; more than
+    ``hours`` when a line runs past them)."""
     free, chunk, left = [0.0] * max(1, cores), [], left or {}
-    for ln in todo:
+    budget = hours * 3600
+    for ln in sorted(todo, key=lambda ln: left.get(ln["description"], 1.0) >= 1.0):  # stable: begun lines first
         k = min(range(len(free)), key=free.__getitem__)
-        end = free[k] + estimate_seconds(ln, cost, left.get(ln["description"], 1.0))
-        if end > hours * 3600:
+        loading_s, preparation_s = estimate_parts(ln, cost, left.get(ln["description"], 1.0))
+        if free[k] + loading_s + preparation_s > budget:
             if finish:  # passed over for the next that fits
                 continue
-            if free[k] > 0:  # a core's first line is taken whatever its length
+            if free[k] > 0 and free[k] + preparation_s + MIN_CHUNK_SECONDS > budget:  # no core free early enough
                 break
-        free[k] = end
+        free[k] += loading_s + preparation_s
         chunk.append(ln)
     return chunk, max(free)
 

@@ -85,6 +85,23 @@ def test_plan_fills_the_cores_within_the_budget_and_takes_at_least_one_line():
     assert chunk == big[:2]  # every core's first line, whatever its length; then nothing past the budget
 
 
+def test_begun_lines_go_first_and_a_core_free_early_enough_takes_a_line_that_overruns():
+    """Each line costs 3000 s of loading and 100 s of preparation, A has half its loading left; a
+    budget of 5000 s on 2 cores. A goes first (its checkpoint waits); C starts at 1500 s and D at
+    3100 s though they end past the budget (the wall limit stops them, the next call resumes them:
+    no core waits idle); E, whose core is free only at 4600 s, would not pass its preparation and
+    600 s of loading by 5000 s and is left. Before, the plan was B, C, A with one core idle from 3100 s."""
+    line = {"n": 400, "strain": 0.4, "sigma3": 1.6e6}
+    load, n = chunks.work(line)
+    cost = {"loading": 3000.0 / load, "preparation": 100.0 / n}
+    todo = [{**line, "description": d} for d in "BCADE"]
+    left = {"A": 0.5}
+    chunk, length = chunks.plan(todo, hours=5000 / 3600, cores=2, cost=cost, left=left)
+    assert [c["description"] for c in chunk] == ["A", "B", "C", "D"] and length == pytest.approx(6200)
+    chunk, length = chunks.plan(todo, hours=5000 / 3600, cores=2, cost=cost, left=left, finish=True)
+    assert [c["description"] for c in chunk] == ["A", "B", "C"] and length == pytest.approx(4600)
+
+
 def test_a_resumed_line_is_priced_at_the_loading_it_has_left(tmp_path):
     """A checkpoint at x = 0.2 of a 0.4 strain leaves ln(0.8 / 0.6) / ln(1 / 0.6) = 0.56 of the
     loading (the true strain) and no preparation; the history rows written after the checkpoint
@@ -103,7 +120,9 @@ def test_a_resumed_line_is_priced_at_the_loading_it_has_left(tmp_path):
     todo = [LINE, {**LINE, "description": "b"}]
     full = chunks.estimate_seconds(LINE, cost)
     assert chunks.plan(todo, full / 3600, 1, cost)[0] == todo[:1]
-    assert chunks.plan(todo, full / 3600, 1, cost, {"a": 0.5})[0] == todo[:1]  # 0.5 load + full > full
+    assert chunks.plan(todo, full / 3600, 1, cost, {"a": 0.5}, finish=True)[0] == todo[:1]  # 0.5 load + full > full
+    assert chunks.plan(todo, full / 3600, 1, cost, {"a": 0.5}) == (todo, pytest.approx(0.5 * load + full))  # b starts
+    # after a's half loading, early enough for its preparation and some loading; the wall limit stops it
     assert chunks.plan(todo, 1.01 * (0.5 * load + full) / 3600, 1, cost, {"a": 0.5})[0] == todo
 
 
