@@ -255,6 +255,9 @@ def test_a_batch_leaves_out_a_line_another_process_runs_and_its_live_log(tmp_pat
     assert (logs / "a.log").read_text() == "a live\n" and not (logs / "a.earlier.log").exists()
     assert (logs / "b.earlier.log").read_text() == "b live\n" and not (logs / "b.log").exists()
     assert table.batch_plan(t, "biaxial", [3], root) == (logs, [3], {})  # free again: it runs
+    assert table.batch_plan(t, "biaxial", [4, 3, 4], root)[1] == [4, 3]  # once each, in the order asked (a
+    # chunk asks for its begun lines first; yade-batch starts its jobs in this order)
+    assert table.line_ranges([37, 38, 12]) == "37-38,12" and table.parse_ranges("37-38,12") == [37, 38, 12]
     with pytest.raises(table.TableError, match=r"lines \[2\] are not runs of it \(its runs are lines 3-4\)"):
         table.batch_plan(t, "biaxial", [2, 3], root)
 

@@ -264,12 +264,13 @@ def keep_logs(path: str | Path, logs: str | Path, lines=None) -> list[Path]:
 
 
 def _asked(path, every: list[int], lines=None) -> list[int]:
-    """The physical ``lines`` asked of a table whose runs are on lines ``every`` (ascending), sorted
-    and once each; all of ``every`` when ``lines`` is None. A line that is not a run is refused."""
+    """The physical ``lines`` asked of a table whose runs are on lines ``every`` (ascending), once
+    each in the order asked (yade-batch starts its jobs in that order); all of ``every`` when
+    ``lines`` is None. A line that is not a run is refused."""
     if lines is not None and (unknown := sorted(set(lines) - set(every))):
         raise TableError(f"table {path}: lines {unknown} are not runs of it (its runs are lines {line_ranges(every)}); "
                          "give the physical line numbers of its runs")
-    return list(every) if lines is None else sorted(set(lines))
+    return list(every) if lines is None else list(dict.fromkeys(lines))
 
 
 def batch_plan(path: str | Path, scene: str | Path, lines=None, root: str | Path | None = None):
@@ -284,7 +285,8 @@ def batch_plan(path: str | Path, scene: str | Path, lines=None, root: str | Path
     logs : pathlib.Path
         The log folder (:func:`shapes.records.table_logs`).
     todo : list of int
-        The lines to run, ascending.
+        The lines to run, in the order asked (ascending when all are), which is the order
+        yade-batch starts them in: a chunk asks for its begun lines first.
     busy : dict
         The lines left out, ``{line: run folder}``.
     """
@@ -300,7 +302,7 @@ def batch_plan(path: str | Path, scene: str | Path, lines=None, root: str | Path
 def sbatch_command(path: str | Path, script: str | Path, lines=None) -> list[str]:
     """The ``sbatch`` command that runs every line of the table (or only its physical ``lines``) as
     one array task each (after checking every line)."""
-    lines = _asked(path, [r["line"] for r in read_all(path)], lines)
+    lines = sorted(_asked(path, [r["line"] for r in read_all(path)], lines))
     if not lines:
         raise TableError(f"table {path}: no runs below the header; add a line per run")
     return ["sbatch", f"--array={line_ranges(lines)}", "scripts/slurm-array", str(path), str(script)]
