@@ -463,20 +463,33 @@ def summarise(out: Path) -> None:
 
 class Taken:
     """The lines of a chunk collected so far; calling it collects each line whose run has ended
-    since (:func:`finished` and no longer :func:`shapes.records.in_use`: its process has written
-    everything) and then rebuilds the summaries (:func:`summarise`). A call cut short by a signal
-    (the chunk's, during the analysis or the summaries) leaves what it did not end to the next call:
-    an interrupted collection is redone, an interrupted rebuild too."""
+    (:func:`finished` and no longer :func:`shapes.records.in_use`: its process has written
+    everything) and then rebuilds the summaries (:func:`summarise`). While the batch runs, only a
+    run that ended since the chunk began is taken (its ``summary.json`` rewritten since): a folder
+    that held a finished run before, of a line since changed or extended, is the old run until its
+    job has run. The ``final`` call, after the batch, takes every finished run, as its job has had
+    its turn. A call cut short by a signal (the chunk's, during the analysis or the summaries)
+    leaves what it did not end to the next call: an interrupted collection is redone, an
+    interrupted rebuild too."""
 
     def __init__(self, chunk: list[dict], runs: Path, out: Path, table: Path):
         self.chunk, self.runs, self.out, self.table = chunk, runs, out, table
         self.lines: list[dict] = []
         self.stale = False  # a line collected since the summaries were last rebuilt
+        self.before = {ln["description"]: self._stamp(ln) for ln in chunk}
 
-    def __call__(self) -> None:
+    def _stamp(self, line: dict) -> int | None:
+        try:
+            return (self.runs / line["description"] / "summary.json").stat().st_mtime_ns
+        except OSError:
+            return None
+
+    def __call__(self, final: bool = False) -> None:
         for ln in self.chunk:
             folder = self.runs / ln["description"]
             if ln in self.lines or not finished(folder) or records.in_use(folder):
+                continue
+            if not final and self._stamp(ln) == self.before[ln["description"]]:  # the run found there, not yet rerun
                 continue
             subprocess.run([sys.executable, "-m", "analysis.analyze", str(folder)], check=False, cwd=records.REPO)
             collect(folder, self.out, ln, self.table)
@@ -682,7 +695,7 @@ def main(argv=None) -> int:
     stopped = run_batch([str(records.REPO / "scripts" / "batch"), str(table), str(scene),
                          "--lines", ",".join(str(ln["line"]) for ln in chunk)],
                         {**os.environ, "JOBS": str(a.cores)}, stop_after * 3600, on_poll=taken)
-    taken()
+    taken(final=True)
     missing = [ln["description"] for ln in chunk if ln not in taken.lines]
     print(f"[chunk] {len(taken.lines)} of {len(chunk)} lines collected in {(time.time() - t0) / 3600:.2f} h"
           + (f"; not finished (the next call resumes them): {', '.join(missing)}" if missing else "")

@@ -412,11 +412,12 @@ def test_the_summaries_are_rebuilt_after_a_chunk_that_collected_a_line_and_left_
 
 
 def test_a_line_is_collected_when_its_run_ends_while_the_batch_s_other_runs_go_on(tmp_path, monkeypatch):
-    """A stand-in batch whose run 'a' ends (its summary says done, it writes its provenance last and
-    releases the folder's lock) while run 'b' waits until 'a' is collected: the chunk collects 'a'
+    """A stand-in batch of one core whose run 'a' ends (its summary says done, it writes its provenance
+    last and releases the folder's lock), then run 'b' starts and waits until 'a' is collected: the chunk collects 'a'
     during the batch, not at its end (before, 'b' would wait in vain), and never before 'a' released
-    its lock (its provenance, written after the summary, is collected); the summaries are rebuilt
-    after each collection."""
+    its lock (its provenance, written after the summary, is collected); b's folder, which held an
+    old finished run when the chunk began, is collected once b's run has rewritten it, not before;
+    the summaries are rebuilt after each collection."""
     t, scene, runs_root, out = toy_study(tmp_path, monkeypatch, "description n strain sigma3\na 400 0.4 1.6e6\n"
                                          "b 400 0.4 1.6e6\n")
     runs = runs_root / "scene" / "s"
@@ -438,20 +439,25 @@ def test_a_line_is_collected_when_its_run_ends_while_the_batch_s_other_runs_go_o
         "(f / 'summary.json').write_text(json.dumps({'status': 'done'}))\n"
         "time.sleep(1.0)  # the run writes its provenance after its summary, then exits\n"
         "(f / 'provenance.json').write_text('{}')\n")
+    old = runs / "b"  # b's folder holds a finished run of an earlier version of its line: not taken until rerun
+    old.mkdir(parents=True)
+    (old / "summary.json").write_text(json.dumps({"status": "done"}))
+    (old / "provenance.json").write_text(json.dumps({"old": True}))
     batch = tmp_path / "batch.py"
-    batch.write_text(f"import subprocess, sys\nprocs = [subprocess.Popen([sys.executable, {str(job)!r}, name, "
-                     f"{str(runs)!r}, {str(out)!r}]) for name in ('a', 'b')]\n"
-                     "sys.exit(max(p.wait() for p in procs))\n")
+    batch.write_text(f"import subprocess, sys, time\nfor name in ('a', 'b'):  # one core: b waits for it\n"
+                     f"    subprocess.run([sys.executable, {str(job)!r}, name, {str(runs)!r}, {str(out)!r}])\n"
+                     "    time.sleep(1.0)\n")
     real = chunks.run_batch
     monkeypatch.setattr(chunks, "run_batch", lambda cmd, env, stop_after, on_poll=None:
                         real([chunks.sys.executable, str(batch)], env, stop_after, on_poll=on_poll))
     monkeypatch.setattr(chunks, "POLL_SECONDS", 0.2)
     summarised = []
     monkeypatch.setattr(chunks, "summarise", summarised.append)
-    args = [str(t), str(scene), "--out", str(out), "--hours", "1", "--cores", "2"]
+    args = [str(t), str(scene), "--out", str(out), "--hours", "1", "--cores", "1"]
     assert chunks.main(args) == 0
-    assert (runs / "b" / "saw_a.txt").read_text() == "True"  # a was collected while b ran
+    assert (runs / "b" / "saw_a.txt").read_text() == "True"  # a was collected before the batch's end
     assert (out / "runs" / "a" / "provenance.json").is_file()  # not before a's run had ended
+    assert json.loads((out / "runs" / "b" / "provenance.json").read_text()) == {}  # b's new run, not the old one
     assert all(chunks.collected(out, ln) for ln in chunks.launcher.table_lines(t))
     assert summarised == [out, out]  # once after a, once after b
 
