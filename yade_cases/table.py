@@ -219,7 +219,8 @@ def read_all(path: str | Path) -> list[dict]:
 
 
 def line_ranges(numbers: list[int]) -> str:
-    """``[3, 4, 5, 7]`` -> ``"3-5,7"`` (SLURM's ``--array`` syntax)."""
+    """``[3, 4, 5, 7]`` -> ``"3-5,7"`` (SLURM's ``--array`` syntax), in the order given:
+    ``[37, 38, 12]`` -> ``"37-38,12"`` (yade-batch's ``--lines`` keeps that order)."""
     out, start = [], None
     for i, n in enumerate(numbers):
         if start is None:
