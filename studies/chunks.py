@@ -20,7 +20,7 @@ them, so a line longer than a session runs over several calls, each priced at wh
 loading's sphere-steps (particles x spheres per particle x strain / inertial number x
 sqrt(sigma_ref / sigma) x sqrt(E / E_ref), the steps at a fixed inertial number: the true axial
 strain of a biaxial line, the shear strain of a direct shear's sheared zone, :func:`work`) plus the
-preparation, with a coefficient taken from the lines of this table already done (their measured
+preparation's (the same without strain / inertial number), with a coefficient taken from the lines of this table already done (their measured
 wall time; per template, since clumps and discs differ beyond their spheres: :func:`calibrate_each`),
 else :data:`DEFAULT_COST`.
 Each run is analysed (:mod:`analysis.analyze`) and collected as soon as it has ended (done, or
@@ -69,17 +69,17 @@ COLLECT = ("params.json", "summary.json", "provenance.json", "history.csv", "ana
 #: Cost coefficients before any line of the table is done, from the full-size rhombus line of the
 #: cost study (``results/numerics/cost.json``: 2000 clumps of 4 spheres, 30 % strain at I = 1e-3
 #: and 1.6 MPa, 582 s of loading and 338 s of preparation on one core): seconds per sphere-step
-#: unit of :func:`work` and seconds of preparation per particle. Measured against it (one core):
+#: unit of :func:`work`, for the loading and for the preparation. Measured against it (one core):
 #: 800 discs to 40 % at I = 2e-4 886 s, 3.0 times less than 800 rhombus clumps (4 spheres);
 #: 300 3D sea clumps (12 spheres) 11 times 1000 3D spheres a particle (``size_3d.table``'s comment).
-DEFAULT_COST = {"loading": 582.0 / (2000 * 4 * -math.log(1 - 0.3) / 1e-3), "preparation": 338.0 / 2000}
+DEFAULT_COST = {"loading": 582.0 / (2000 * 4 * -math.log(1 - 0.3) / 1e-3), "preparation": 338.0 / (2000 * 4)}
 #: A 3D sphere-step's cost in units of DEFAULT_COST's 2D one (more contacts a sphere): 1000 3D
 #: spheres and 300 3D sea clumps to 40 % at I = 2e-4 cost 3.2 and 3.0 times it, measured with three
 #: jobs on the 2 cores (``size_3d.table``'s comment, there 3.4 and 3.2 with the loading counted in
 #: engineering strain), so somewhat less alone. A table's done lines calibrate either.
 DIM_COST = {2: 1.0, 3: 2.8}
-#: The stress and the contact modulus at which :func:`work` counts one unit per particle and unit
-#: strain / I (Pa): the cost study's line's.
+#: The stress and the contact modulus at which :func:`work` counts one unit per sphere and unit
+#: strain / I, and one unit of preparation per sphere (Pa): the cost study's line's.
 SIGMA_REF, YOUNG_REF = 1.6e6, 3.2e9
 #: A direct-shear sphere-step's cost in units of a 3D biaxial one (DIM_COST[3]): measured over
 #: estimated on seed1_reduced's six runs (282 spheres or sea clumps, L = 8 d50, E = 2e8 Pa,
@@ -153,10 +153,15 @@ def loading_length(line: dict, x: float = 0.0) -> float:
 
 def work(line: dict) -> tuple[float, float]:
     """The loading's and the preparation's size of a table line: (particles x spheres per
-    particle x strain / I x sqrt(SIGMA_REF / sigma) x sqrt(E / YOUNG_REF), particles), the steps
-    at a fixed inertial number times the spheres (the time step goes as 1 / sqrt(E)). The strain
-    is the true axial strain of :func:`loading_length` for a biaxial line; for a direct-shear line
-    (one that names its box ``length``) the shear strain of the zone the rate is set for, the
+    particle x strain / I x sqrt(SIGMA_REF / sigma) x sqrt(E / YOUNG_REF), the same without
+    strain / I), the steps at a fixed inertial number times the spheres (the time step goes as
+    1 / sqrt(E)). The preparation's steps scale as the loading's with the stress and the modulus:
+    a compaction settles over a few inertial times d sqrt(rho / sigma), of steps d sqrt(rho / E)
+    (the preparations of ``seed2_paper``'s 2000 discs, their samples' ``prep_iterations``: 1.4e5 at
+    100 kPa, 1.0-1.6e5 at 200 kPa, 6.4-7.6e4 at 400 kPa, 3.6-4.9e4 at 800 kPa; a power -0.69 +- 0.26
+    of the stress, 95 %, over the nine). The strain is the true axial strain of
+    :func:`loading_length` for a biaxial line; for a direct-shear line (one that names its box
+    ``length``) the shear strain of the zone the rate is set for, the
     displacement over :data:`analysis.loading.SHEAR_BAND` d50 or the ``height`` when lower, with the
     :func:`analysis.loading.box_particles` of its box, in 3D, times :data:`SHEAR_COST`. The
     templates are those of the ``templates`` cell (spheres when it has none); a 3D line (``dim`` 3,
@@ -184,8 +189,8 @@ def work(line: dict) -> tuple[float, float]:
     else:
         n = _value(line, ("n", "particles"), 400)
         strain, dim, factor = loading_length(line), int(_value(line, ("dim",), 2)), 1.0
-    return (factor * DIM_COST[dim] * n * members * strain / inertial * math.sqrt(SIGMA_REF / sigma)
-            * math.sqrt(young / YOUNG_REF)), n
+    prep = DIM_COST[dim] * n * members * math.sqrt(SIGMA_REF / sigma) * math.sqrt(young / YOUNG_REF)
+    return factor * prep * strain / inertial, prep
 
 
 def estimate_seconds(line: dict, cost: dict, left: float = 1.0) -> float:

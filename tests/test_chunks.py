@@ -17,7 +17,9 @@ from studies import chunks
 
 REPO = records.REPO
 RHOMBUS, CIRCLE = "results/clumps/library_2d/seed2_rhombus.npz", "results/clumps/library_2d/seed2_circular.npz"
-LINE = {"description": "a", "n": 400, "strain": 0.4, "inertial": 1e-3, "sigma3": 1.6e6, "young": 3.2e9, "line": 3}
+#: The stress and modulus at which a line's preparation costs one unit per particle (chunks.work)
+REF = {"sigma3": chunks.SIGMA_REF, "young": chunks.YOUNG_REF}
+LINE = {"description": "a", "n": 400, "strain": 0.4, "inertial": 1e-3, **REF, "line": 3}
 
 
 def test_work_scales_with_particles_strain_rate_and_stress():
@@ -25,11 +27,12 @@ def test_work_scales_with_particles_strain_rate_and_stress():
     assert prep == 400 and load == pytest.approx(400 * -math.log(0.6) / 1e-3)  # the true strain: the scene's rate
     # from 40 % to 60 % costs ln(0.6 / 0.4) / -ln(0.6) = 0.79 of the first 40 %
     assert chunks.work({**LINE, "strain": 0.6})[0] == pytest.approx(load * (1 + math.log(1.5) / -math.log(0.6)))
-    # a quarter of the stress needs twice the steps at one inertial number
-    assert chunks.work({**LINE, "sigma3": 4e5})[0] == pytest.approx(2 * load)
-    assert chunks.work({**LINE, "inertial": 5e-4})[0] == pytest.approx(2 * load)
+    # a quarter of the stress needs twice the steps at one inertial number, and so does the
+    # preparation (it settles over a few inertial times)
+    assert chunks.work({**LINE, "sigma3": 4e5}) == pytest.approx((2 * load, 2 * prep))
+    assert chunks.work({**LINE, "inertial": 5e-4}) == pytest.approx((2 * load, prep))
     # a quarter of the modulus, twice the time step: half the steps
-    assert chunks.work({**LINE, "young": 8e8})[0] == pytest.approx(load / 2)
+    assert chunks.work({**LINE, "young": 8e8}) == pytest.approx((load / 2, prep / 2))
 
 
 def test_a_direct_shear_line_is_priced_by_its_box_its_sheared_zone_and_its_modulus():
@@ -38,13 +41,13 @@ def test_a_direct_shear_line_is_priced_by_its_box_its_sheared_zone_and_its_modul
     line = {"templates": "spheres", "sigma_n": 1e5, "length": 8, "height": 4, "displacement": 0.15, "young": 2e8,
             "inertial": 1e-3}
     load, prep = chunks.work(line)
-    assert prep == 282
+    assert prep == pytest.approx(chunks.DIM_COST[3] * 282 * math.sqrt(16) * math.sqrt(2e8 / 3.2e9))
     unit = chunks.SHEAR_COST * chunks.DIM_COST[3]
     assert load == pytest.approx(unit * 282 * 0.3 / 1e-3 * math.sqrt(16) * math.sqrt(2e8 / 3.2e9))
     # a box taller than the zone (seed 1's paper box, 40 x 40 x 16 d50: 0.6 x 25600 / (pi/6 x 1.04)
     # = 28207 grains): the rate is set for 10 d50, so 0.2 L of travel is a shear strain of 0.8
     big = {**line, "length": 40, "height": 16, "displacement": 0.2}
-    assert chunks.work(big) == pytest.approx((load * 28207 / 282 * 0.8 / 0.3, 28207))
+    assert chunks.work(big) == pytest.approx((load * 28207 / 282 * 0.8 / 0.3, prep * 28207 / 282))
     assert chunks.loading_length(big, 0.05) == pytest.approx(0.15)  # displacement / L left
     with pytest.raises(ValueError, match="line 7 .*positive length and height"):
         chunks.work({**line, "line": 7, "height": 0})
@@ -60,27 +63,27 @@ def test_default_cost_reproduces_the_cost_study_line_it_comes_from():
 
 def test_the_work_counts_the_spheres_of_the_templates(tmp_path):
     # seed 2's rhombus is four discs, its circle one; a folder counts the mean of its clumps
-    assert chunks.work({**LINE, "templates": RHOMBUS})[0] == pytest.approx(4 * chunks.work(LINE)[0])
+    assert chunks.work({**LINE, "templates": RHOMBUS}) == pytest.approx([4 * w for w in chunks.work(LINE)])
     assert chunks.work({**LINE, "templates": CIRCLE})[0] == pytest.approx(chunks.work(LINE)[0])
     lib = tmp_path / "lib"
     lib.mkdir()
     for name in ("seed2_rhombus.npz", "seed2_circular.npz"):
         shutil.copy(REPO / "results/clumps/library_2d" / name, lib / name)
     assert chunks.work({**LINE, "templates": str(lib)})[0] == pytest.approx(2.5 * chunks.work(LINE)[0])
-    assert chunks.work({**LINE, "dim": 3})[0] == pytest.approx(chunks.DIM_COST[3] * chunks.work(LINE)[0])
+    assert chunks.work({**LINE, "dim": 3}) == pytest.approx([chunks.DIM_COST[3] * w for w in chunks.work(LINE)])
     with pytest.raises(ValueError, match="nowhere.npz.*scripts/make-clumps"):
         chunks.work({**LINE, "templates": str(tmp_path / "nowhere.npz")})
 
 
 def test_plan_fills_the_cores_within_the_budget_and_takes_at_least_one_line():
     cost = {"loading": 0.0, "preparation": 1.0}  # a line costs n seconds
-    todo = [{"description": f"l{k}", "n": 1000} for k in range(6)]
+    todo = [{"description": f"l{k}", "n": 1000, **REF} for k in range(6)]
     chunk, length = chunks.plan(todo, hours=2000 / 3600, cores=2, cost=cost)
     assert [c["description"] for c in chunk] == ["l0", "l1", "l2", "l3"] and length == pytest.approx(2000)
-    big = [{"description": "huge", "n": 10 ** 7}]
+    big = [{"description": "huge", "n": 10 ** 7, **REF}]
     chunk, length = chunks.plan(big, hours=1.0, cores=2, cost=cost)
     assert chunk == big and length == pytest.approx(1e7)
-    big += [{"description": "huge2", "n": 10 ** 7}, {"description": "l", "n": 1}]
+    big += [{"description": "huge2", "n": 10 ** 7, **REF}, {"description": "l", "n": 1, **REF}]
     chunk, _ = chunks.plan(big, hours=1.0, cores=2, cost=cost)
     assert chunk == big[:2]  # every core's first line, whatever its length; then nothing past the budget
 
@@ -577,8 +580,7 @@ def test_a_deadline_cuts_the_chunk_and_until_done_starts_none_after_it(tmp_path,
 
 def test_finish_starts_only_the_lines_expected_to_end_within_the_budget():
     cost = {"loading": 0.0, "preparation": 1.0}  # a line costs n seconds
-    todo = [{"description": "long", "n": 5000}, {"description": "a", "n": 1500}, {"description": "b", "n": 1500},
-            {"description": "c", "n": 900}]
+    todo = [{"description": d, "n": n, **REF} for d, n in (("long", 5000), ("a", 1500), ("b", 1500), ("c", 900))]
     chunk, length = chunks.plan(todo, hours=2000 / 3600, cores=2, cost=cost, finish=True)
     assert [c["description"] for c in chunk] == ["a", "b"] and length == pytest.approx(1500)  # c: 1500 + 900 > 2000
     assert [c["description"] for c in chunks.plan(todo, 2000 / 3600, 2, cost)[0]] == ["long", "a"]  # without it
