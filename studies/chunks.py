@@ -10,7 +10,7 @@ since it was collected is not done (its old outputs are replaced when it is coll
 
 Each call runs the next *chunk*: the lines not yet done, those begun first and each group in
 table order, as many as the cost estimate (:func:`estimate_seconds`) lets start on ``C`` cores
-within ``H`` hours early enough to pass their preparation (yade-batch keeps ``C`` one-thread jobs
+within ``H`` hours with :data:`MIN_CHUNK_SECONDS` left to compute (yade-batch keeps ``C`` one-thread jobs
 busy; :func:`plan` simulates that), and every core's first line whatever its length.
 No call runs longer than its wall limit (``--stop-after``, 1.1 ``H`` by default, and no later than
 ``--deadline``, a time of day: :func:`deadline_seconds`): then the batch is
@@ -105,7 +105,7 @@ INTERRUPTED = 130
 #: A run still alive this long after the stop signal is killed (s); checkpointing takes seconds.
 STOP_GRACE = 600.0
 #: The shortest chunk a ``--deadline`` still starts (s): less would checkpoint before it computed;
-#: also the loading a line must get past its preparation for :func:`plan` to start it late in a chunk.
+#: also the time left to a core for :func:`plan` to start a line late in a chunk.
 MIN_CHUNK_SECONDS = 600.0
 #: A ``--deadline`` stops the batch this long before it (s), for the runs' checkpoints and the
 #: collection of the finished lines, so that the call has ended by then.
@@ -213,7 +213,8 @@ def estimate_parts(line: dict, cost: dict, left: float = 1.0) -> tuple[float, fl
 def left_fraction(run_folder: Path, line: dict) -> float:
     """The fraction of a line's loading still to run (:func:`loading_length` from ``x`` at its run
     folder's checkpoint, the history row the resume starts from, over the whole), 1 when the
-    folder has no checkpoint (not begun, or stopped in the preparation)."""
+    folder has no checkpoint (not begun, or stopped in the preparation: its preparation, which goes
+    on from the partly compacted sample, is then priced whole)."""
     try:
         n_rows = int(json.loads((run_folder / "checkpoint.json").read_text())["n_rows"])
         with open(run_folder / "history.csv") as f:
@@ -268,10 +269,10 @@ def plan(todo: list[dict], hours: float, cores: int, cost: dict, left: dict | No
          finish: bool = False) -> tuple[list[dict], float]:
     """The next chunk, from a simulated schedule (each line to the first free core): the lines
     begun (``left`` < 1: their checkpoints wait in run folders) before the others, each group in
-    ``todo``'s order, as long as a core is free early enough for the line's preparation (which
-    is not checkpointed) and :data:`MIN_CHUNK_SECONDS` of its loading before ``hours`` end; a line
-    that does not end by then is stopped at the wall limit, and a later call resumes it, so no
-    core waits idle for the chunk's end. Every core's first line is taken whatever its length.
+    ``todo``'s order, as long as a core is free :data:`MIN_CHUNK_SECONDS` before ``hours`` end; a
+    line that does not end by then is stopped at the wall limit, and a later call resumes it (from
+    its checkpoint, or from its partly compacted sample when the stop came in its preparation:
+    :func:`yade_cases.sample.cached`), so no core waits idle for the chunk's end. Every core's first line is taken whatever its length.
     With ``finish``, only lines expected to end within ``hours``, the longer ones passed over for
     the next that fit (where a stopped line's run folder would not outlive the session).
     ``left``: description -> fraction of the loading still to run (:func:`left_fraction`; 1 when
@@ -285,7 +286,7 @@ def plan(todo: list[dict], hours: float, cores: int, cost: dict, left: dict | No
         if free[k] + loading_s + preparation_s > budget:
             if finish:  # passed over for the next that fits
                 continue
-            if free[k] > 0 and free[k] + preparation_s + MIN_CHUNK_SECONDS > budget:  # no core free early enough
+            if free[k] > 0 and free[k] + MIN_CHUNK_SECONDS > budget:  # no core free early enough
                 break
         free[k] += loading_s + preparation_s
         chunk.append(ln)

@@ -92,8 +92,8 @@ def test_begun_lines_go_first_and_a_core_free_early_enough_takes_a_line_that_ove
     """Each line costs 3000 s of loading and 100 s of preparation, A has half its loading left; a
     budget of 5000 s on 2 cores. A goes first (its checkpoint waits); C starts at 1500 s and D at
     3100 s though they end past the budget (the wall limit stops them, the next call resumes them:
-    no core waits idle); E, whose core is free only at 4600 s, would not pass its preparation and
-    600 s of loading by 5000 s and is left. Before, the plan was B, C, A with one core idle from 3100 s."""
+    no core waits idle); E, whose core is free only at 4600 s, would not get 600 s by 5000 s and is
+    left. Before, the plan was B, C, A with one core idle from 3100 s."""
     line = {"n": 400, "strain": 0.4, "sigma3": 1.6e6}
     load, n = chunks.work(line)
     cost = {"loading": 3000.0 / load, "preparation": 100.0 / n}
@@ -103,6 +103,11 @@ def test_begun_lines_go_first_and_a_core_free_early_enough_takes_a_line_that_ove
     assert [c["description"] for c in chunk] == ["A", "B", "C", "D"] and length == pytest.approx(6200)
     chunk, length = chunks.plan(todo, hours=5000 / 3600, cores=2, cost=cost, left=left, finish=True)
     assert [c["description"] for c in chunk] == ["A", "B", "C"] and length == pytest.approx(4600)
+    # a preparation of 1000 s: D's core, free at 4000 s (B's end), starts it though its preparation
+    # cannot end by 5000 s (a stop saves the partly compacted sample; the next call goes on with it)
+    cost = {"loading": 3000.0 / load, "preparation": 1000.0 / n}
+    chunk, length = chunks.plan(todo, hours=5000 / 3600, cores=2, cost=cost, left=left)
+    assert [c["description"] for c in chunk] == ["A", "B", "C", "D"] and length == pytest.approx(8000)
 
 
 def test_a_resumed_line_is_priced_at_the_loading_it_has_left(tmp_path):
@@ -113,7 +118,7 @@ def test_a_resumed_line_is_priced_at_the_loading_it_has_left(tmp_path):
     run.mkdir()
     assert chunks.left_fraction(run, LINE) == 1.0  # not begun
     (run / "history.csv").write_text("x,wall_seconds\n0.1,5\n0.2,9\n0.3,14\n")
-    assert chunks.left_fraction(run, LINE) == 1.0  # no checkpoint: stopped in the preparation, which starts again
+    assert chunks.left_fraction(run, LINE) == 1.0  # no checkpoint: stopped in the preparation, priced whole
     (run / "checkpoint.json").write_text(json.dumps({"state_file": "snap_001.yade", "n_rows": 2}))
     assert chunks.left_fraction(run, LINE) == pytest.approx(math.log(0.8 / 0.6) / -math.log(0.6))  # true strain
     cost = {"loading": 1.0, "preparation": 100.0}

@@ -87,16 +87,21 @@ class Biaxial(biaxial_base.BiaxialBase):
         scene.undamped([i for pair in W.values() for i in pair])
         self.W = W
         O.dt = self.prep_safety * utils.PWaveTimeStep()
+        return {**self.sample_record(made), "walls": {str(a): list(v) for a, v in W.items()}}
+
+    def compact(self):
         self.prepare(self.controller(loading=False), walls=True)
-        return {**self.sample_record(made), "walls": {str(a): list(v) for a, v in W.items()}, "prep_iterations": O.iter}
+
+    def adopt(self, meta):
+        self.W = {int(a): tuple(v) for a, v in meta["walls"].items()}
 
     # --- loading --------------------------------------------------------------------------------
     def bind(self):
-        self.W = {int(a): tuple(v) for a, v in self.run.state["sample"]["walls"].items()}
+        self.adopt(self.run.state["sample"])
         super().bind()
 
     def start(self, meta):
-        self.W = {int(a): tuple(v) for a, v in meta["walls"].items()}
+        self.adopt(meta)
         return super().start(meta)
 
 

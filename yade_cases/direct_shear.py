@@ -106,11 +106,15 @@ class DirectShear(scene.Scene):
                   "ref": [scene.dummy_wall(0.0, 0), scene.dummy_wall(L, 0), scene.dummy_wall(0.0, 1),
                           scene.dummy_wall(L, 1), scene.dummy_wall(0.0, 2)]}
         O.dt = self.prep_safety * utils.PWaveTimeStep()
-        self.prepare(self.controller(), boxes=True)
         return {"mat": mat, "smooth": smooth, "ids": ids, "bodies": self.B, "n": n,
                 "solid_volume": sample.solid_volume(templates, particles, 3, 0.0), "templates": [t["name"] for t in templates],
-                "template_paths": [t["path"] for t in templates if t["path"]], "worst_centroid_offset_over_d": worst,
-                "prep_iterations": O.iter}
+                "template_paths": [t["path"] for t in templates if t["path"]], "worst_centroid_offset_over_d": worst}
+
+    def compact(self):
+        self.prepare(self.controller(), boxes=True)
+
+    def adopt(self, meta):
+        self.B = meta["bodies"]
 
     def prep_error(self):
         return abs(self.sigma_n() / self.stress - 1)
@@ -142,7 +146,7 @@ class DirectShear(scene.Scene):
         return {"lower": lower + [self.B["bottom"]], "upper": upper, "split_z": zs}
 
     def start(self, meta):
-        self.B = meta["bodies"]
+        self.adopt(meta)
         scene.set_friction(meta["mat"], self.P["mu"])
         halves = self.split_box(meta)
         self.run.state.update(halves=halves, x0=O.bodies[self.B["bottom"]].state.pos[0], z0=self.top_z(),
@@ -153,7 +157,8 @@ class DirectShear(scene.Scene):
                              energy=True, runners=[scene.PyRunner(command="SCENE.tick()", iterPeriod=int(self.P["history_every"]))])
 
     def bind(self):
-        self.B, self.H = self.run.state["sample"]["bodies"], self.run.state["halves"]
+        self.adopt(self.run.state["sample"])
+        self.H = self.run.state["halves"]
 
     def velocity(self):
         return loading.shear_velocity(self.P["inertial"], self.stress, self.P["density"], self.D50, self.sheared_height())

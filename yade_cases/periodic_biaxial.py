@@ -128,8 +128,10 @@ class PeriodicBiaxial(biaxial_base.BiaxialBase):
             hi[2] = DEPTH * made["lattice"]
         O.cell.hSize = Matrix3(hi[0], 0, 0, 0, hi[1], 0, 0, 0, hi[2])
         O.dt = self.prep_safety * utils.PWaveTimeStep()
+        return self.sample_record(made)
+
+    def compact(self):
         self.prepare(self.controller(loading=False), walls=False)
-        return {**self.sample_record(made), "prep_iterations": O.iter}
 
 
 PeriodicBiaxial().main()  # YADE runs the file as a script

@@ -324,17 +324,19 @@ class Run:
         print(f"[{self.label}] {status}", flush=True)
         stop_after_step()
 
-    def interrupted(self, resumable: bool = True) -> None:
+    def interrupted(self, resumable: bool = True, preparation_saved: bool = False) -> None:
         """After a signal: checkpoint the present state (a rerun resumes from it), say so, exit 130.
-        ``resumable`` False (a signal during the preparation, which is not checkpointed): no
-        checkpoint is written, and a rerun prepares the sample again."""
+        ``resumable`` False (a signal during the preparation): no checkpoint is written; a rerun goes
+        on with the partly compacted sample if it was saved (``preparation_saved``:
+        :func:`yade_cases.sample.cached`), else it prepares the sample again."""
         where = "" if resumable else " during the preparation"
         if resumable:
             self.checkpoint(f"interrupted{STATE}")
         records.write_json(self.out / "summary.json", {"status": f"interrupted by {self.stop_signal}{where} at iteration "
                                                                  f"{O.iter}", **self.identity})
-        print(f"[{self.label}] interrupted by {self.stop_signal}{where}; "
-              + ("checkpoint written, a rerun resumes" if resumable else "a rerun prepares the sample again"), flush=True)
+        then = ("checkpoint written, a rerun resumes" if resumable else "the partly compacted sample saved, a rerun goes "
+                "on with it" if preparation_saved else "a rerun prepares the sample again")
+        print(f"[{self.label}] interrupted by {self.stop_signal}{where}; {then}", flush=True)
         sys.exit(EXIT["interrupted"])
 
 

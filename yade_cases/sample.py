@@ -206,13 +206,23 @@ def solid_volume(templates, particles, dim: int, thickness: float) -> float:
     return float(sum(templates[k]["volume"] * (d ** 2 * thickness if dim == 2 else d ** 3) for k, d, _, _ in particles))
 
 
-def cached(kind: str, key: dict, build) -> dict:
-    """Load the compacted sample made with ``key`` if it is cached, else ``build()`` it and cache it.
+def cached(kind: str, key: dict, build, compact, adopt=lambda meta: None) -> dict:
+    """Load the compacted sample made with ``key`` if it is cached, else make it and cache it:
+    ``build()`` the fresh scene (returns a JSON-able dict: body ids, sizes...) and
+    ``compact(resumed, suspend)`` it.
 
     ``key`` must hold everything that changes the sample; the hashes of this module, of
-    the scenes' modules (``yade_cases/*.py``) and the build's precision are added. ``build()`` returns a
-    JSON-able dict (wall ids, sizes...), stored beside the state. Returns that dict with
-    ``cache`` = ``hit`` or ``miss`` and ``sample_file``.
+    the scenes' modules (``yade_cases/*.py``) and the build's precision are added. A compaction
+    that a signal stops calls ``suspend()``, which saves the partly compacted scene and its dict
+    beside the cache (``<kind>-<hash>.partial.*``); the next call with the same key loads them,
+    gives the dict to ``adopt(dict)`` and calls ``compact(True, suspend)`` to go on (the scene's
+    engines are the saved ones), so a long preparation is never lost. Such a sample is one of the
+    same distribution, not the same bits as an uninterrupted one: YADE saves no potential
+    interactions, so the contact list comes back in another order and the sums of forces differ
+    in their last digits (measured: 150 discs in the cell, porosity 0.159 against 0.162), as for
+    a resumed loading; the dict's ``prep_resumed_at`` lists the iterations it went on from. The
+    dict is stored beside the state with ``prep_iterations`` (the compaction's steps, over all
+    its calls). Returns that dict with ``cache`` = ``hit`` or ``miss`` and ``sample_file``.
     """
     import yade.math
     code = {p.name: records.sha256(p) for p in sorted(Path(__file__).parent.glob("*.py"))
@@ -226,8 +236,25 @@ def cached(kind: str, key: dict, build) -> dict:
         info = json.loads(meta.read_text())["sample"]
         print(f"[sample] {kind}: loaded the cached sample {state}", flush=True)
         return {**info, "cache": "hit", "sample_file": str(state)}
-    info = runfolder.plain_numbers(build())
+    part_state, part_meta = root / f"{kind}-{h}.partial.yade.gz", root / f"{kind}-{h}.partial.json"
+    resumed = part_state.is_file() and part_meta.is_file()
+    if resumed:
+        O.load(str(part_state))
+        info = json.loads(part_meta.read_text())["sample"]
+        info["prep_resumed_at"] = info.get("prep_resumed_at", []) + [O.iter]
+        adopt(info)
+        print(f"[sample] {kind}: goes on with the preparation saved in {part_state} at iteration {O.iter}", flush=True)
+    else:
+        info = runfolder.plain_numbers(build())
+
+    def suspend():
+        records.write_json(part_meta, {"key": full, "sample": info})
+        runfolder.save_state(part_state)
+    compact(resumed, suspend)
+    info["prep_iterations"] = O.iter
     runfolder.save_state(state)
     records.write_json(meta, {"key": full, "sample": info})
+    for f in (part_state, part_meta):
+        f.unlink(missing_ok=True)
     O.load(str(state))  # continue from the file, as a cache hit does: the two runs are then the same bits
     return {**info, "cache": "miss", "sample_file": str(state)}

@@ -10,8 +10,9 @@ shared ones before anything is written) and fills in the hooks. The protocol is:
    writes nothing), the run folder locked and resumed if it holds a checkpoint
    (:mod:`yade_cases.runfolder`);
 2. preparation (cached by :func:`yade_cases.sample.cached`): the scene's :meth:`Scene.build`
-   makes the cloud and walls, and :meth:`Scene.prepare` compacts it under YADE's stress
-   controller until :meth:`Scene.settled`;
+   makes the cloud and walls, and its :meth:`Scene.compact` compacts it (:meth:`Scene.prepare`)
+   under YADE's stress controller until :meth:`Scene.settled`; a signal then saves the partly
+   compacted scene, from which a rerun goes on;
 3. loading: :meth:`Scene.start` sets it up once; every ``history_every`` steps one ``PyRunner``
    calls :meth:`Scene.tick`: a history row (the scene's :meth:`Scene.row` plus the energy balance;
    the Love-Weber stress and coordination every ``micro_every`` rows), the guards every
@@ -217,6 +218,7 @@ class Scene:
         import __main__
         __main__.SCENE = self  # the PyRunners call SCENE.tick() / SCENE.prep_tick()
         self.prep_failed = None
+        self.suspend = None  # saves a partly compacted sample (sample.cached), during the compaction
 
     # --- hooks ---------------------------------------------------------------------------------
     def check(self, P: dict) -> None:
@@ -227,8 +229,16 @@ class Scene:
         return 3
 
     def build(self) -> dict:
-        """Cloud, walls and compaction (:meth:`prepare`); returns the JSON-able sample record."""
+        """Cloud and walls of a fresh scene; returns the JSON-able sample record (:meth:`compact`
+        follows)."""
         raise NotImplementedError
+
+    def compact(self) -> None:
+        """Compact the built sample: :meth:`prepare` with the scene's controller of the preparation."""
+        raise NotImplementedError
+
+    def adopt(self, meta: dict) -> None:
+        """Take the scene's body ids from a sample record (built, partly compacted or cached)."""
 
     def start(self, meta: dict) -> list:
         """Set up the loading once after the preparation; returns its engine list."""
@@ -285,15 +295,31 @@ class Scene:
         return {}
 
     # --- preparation ---------------------------------------------------------------------------
+    def compact_sample(self, resumed: bool, suspend) -> None:
+        """:func:`yade_cases.sample.cached`'s compaction: :meth:`compact` the built sample, or go on
+        with a partly compacted one (``resumed``: its engines are the saved scene's); ``suspend()``
+        saves it, should a signal come."""
+        self.suspend = suspend
+        if resumed:
+            self.resume_servo()
+            self.settle()
+        else:
+            self.compact()
+        self.suspend = None
+
     def prepare(self, controller, walls: bool = False, boxes: bool = False) -> None:
-        """Compact under ``controller`` until :meth:`settled`; a crossed limit ends the run here
-        (summary, exit status 3)."""
+        """Compact under ``controller`` until :meth:`settled` (:meth:`settle`)."""
         O.dt = self.prep_safety * utils.PWaveTimeStep()
         # refused up front, before any step: too soft a contact, or a loading longer than max_steps
         # (counted at this first step, which the time stepper only lengthens)
         guards.check_inputs(self.run, self.P["young"], self.stress, self.loading_steps(O.dt), self.P["max_steps"])
         O.engines = engines(controller, self.prep_damping, self.prep_safety, self.P["dt_update"], walls=walls,
                             boxes=boxes, runners=[PyRunner(command="SCENE.prep_tick()", iterPeriod=100)])
+        self.settle()
+
+    def settle(self) -> None:
+        """Run the compaction's engines until :meth:`settled`; a crossed limit ends the run here
+        (summary, exit status 3)."""
         self._last_prep_print = -math.inf  # the first progress line comes at once: the preparation has started
         self.go_until_paused()
         if self.prep_failed:
@@ -332,7 +358,7 @@ class Scene:
         """Prepare (or load the cached sample, or resume), load to the target, exit with the run's code."""
         run = self.run
         if not run.resumed:
-            meta = sample.cached(self.name, self.cache_key(), self.build)
+            meta = sample.cached(self.name, self.cache_key(), self.build, self.compact_sample, self.adopt)
             run.state.update(sample=meta, it0=O.iter, x_next=0.0)
             O.engines = self.start(meta)
             find(GlobalStiffnessTimeStepper).timestepSafetyCoefficient = self.P["safety"]
@@ -367,7 +393,10 @@ class Scene:
         while O.running:
             time.sleep(0.05)
         if self.run.stop_signal and not self.run.finished:
-            self.run.interrupted(resumable="sample" in self.run.state)  # the loading has begun
+            loading = "sample" in self.run.state
+            if not loading and self.suspend:
+                self.suspend()  # the partly compacted sample, for a rerun to go on from
+            self.run.interrupted(resumable=loading, preparation_saved=not loading and self.suspend is not None)
 
     def tick(self) -> None:
         """One history row, the guards at their cadence, a snapshot when due, the finish at the target."""
@@ -439,6 +468,7 @@ class Scene:
                        **measure.overlaps_over_d50(self.D50), inertial_number_max=float(np.nanmax(hist["inertial_number"])),
                        x_end=float(hist["x"][-1]), target=float(self.target()),
                        dt=float(O.dt), safety=P["safety"], sample_cache=self.run.state["sample"]["cache"],
+                       prep_resumes=len(self.run.state["sample"].get("prep_resumed_at", [])),
                        n_particles=len(self.run.state["sample"]["ids"]), steps=O.iter - self.run.state["it0"],
                        energy_balance_error=rows[-1]["energy_balance_error"],
                        kinetic_energy_ratio_max=float(np.max(hist["kinetic_energy"]) / (self.stress * rows[0]["volume"])),

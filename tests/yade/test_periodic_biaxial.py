@@ -10,6 +10,9 @@ to the bit at -j1.
 import csv
 import json
 import math
+import os
+import signal
+import subprocess
 
 import numpy as np
 import pytest
@@ -127,6 +130,34 @@ def test_a_run_repeats_to_the_bit_at_one_thread(tmp_path, discs):
     for k in ("snap_001.npz", "snap_004.npz"):
         d, e = snapshot.load(run / k), snapshot.load(discs / k)
         assert all(np.array_equal(d[f], e[f]) for f in snapshot.FIELDS)
+
+
+def test_a_preparation_stopped_by_a_signal_goes_on_from_where_it_stopped(tmp_path, discs):
+    """SIGTERM at the compaction's first progress line saves the partly compacted cell; the rerun
+    goes on from that iteration (PeriTriaxController's state is in the saved scene), and its
+    sample is one like the uninterrupted run's: not the same bits (YADE saves no potential
+    interactions, so the contact list comes back in another order), and its summary says so."""
+    env = {**os.environ, "RUNS_ROOT": str(tmp_path), "SAMPLES_ROOT": str(tmp_path / "samples"),
+           "YADE_BATCH": f"{TABLE}:{LINES['tiny']}", "PYTHONPATH": str(REPO)}
+    first = subprocess.Popen(launcher.yade_command(SCENE), cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+                             stderr=subprocess.STDOUT, text=True)
+    seen = []
+    for text in first.stdout:
+        seen.append(text)
+        if "preparation: iter" in text:
+            break
+    first.send_signal(signal.SIGTERM)
+    out = "".join(seen) + first.communicate(timeout=120)[0]
+    assert first.returncode == 130 and "the partly compacted sample saved" in out, out[-2000:]
+    res, run = periodic(tmp_path, tmp_path / "samples", "tiny")
+    assert res.returncode == 0 and "goes on with the preparation saved in" in res.stdout, res.stdout[-3000:]
+    meta = json.loads(next((tmp_path / "samples").glob("periodic_biaxial-*[0-9a-f].json")).read_text())["sample"]
+    (stopped_at,) = meta["prep_resumed_at"]
+    assert 0 < stopped_at < meta["prep_iterations"]
+    s, t = (json.loads((r / "summary.json").read_text()) for r in (run, discs))
+    assert s["status"] == "done" and (s["prep_resumes"], t["prep_resumes"]) == (1, 0)
+    # compacted to the same stress: the loading's first row holds sigma_3 as the uninterrupted one does
+    assert abs(rows(run)[0]["sigma3"] / 100e3 - 1) < 0.01 and abs(s["porosity0"] - t["porosity0"]) < 0.01
 
 
 def test_3d_cell_holds_both_lateral_stresses(tmp_path):

@@ -85,9 +85,10 @@ def test_ctrl_c_stops_at_a_checkpoint_a_rerun_resumes_and_a_second_process_is_re
     assert all(b >= a for a, b in zip(wall, wall[1:]))  # the resumed run's time goes on from the checkpoint's
 
 
-def test_a_signal_during_the_preparation_leaves_no_checkpoint_and_a_rerun_prepares_again(tmp_path):
-    """The preparation is not checkpointed: a checkpoint written then held no sample, and its
-    resume failed (KeyError 'sample', seen when a study was stopped). Now the rerun prepares again."""
+def test_a_signal_during_the_preparation_saves_it_and_a_rerun_goes_on_from_there(tmp_path):
+    """A signal during the compaction writes no checkpoint of the run (it would hold no sample: its
+    resume once failed with KeyError 'sample') but saves the partly compacted scene beside the
+    sample cache; the rerun goes on from its iteration (a 33-min preparation was once at stake)."""
     first, cmd, env, folder = start(tmp_path, "prep 'spheres' 2 400 0.005 1 100")
     # The signal goes at the preparation's first progress line (its signal handlers are set by
     # then); sent a fixed second after params.json, it once came after the preparation (CI, 2026-12).
@@ -100,9 +101,17 @@ def test_a_signal_during_the_preparation_leaves_no_checkpoint_and_a_rerun_prepar
     first.send_signal(signal.SIGTERM)
     out, _ = first.communicate(timeout=120)
     out = "".join(seen) + out
-    assert first.returncode == 130, out[-2000:]
-    assert json.loads((folder / "summary.json").read_text())["status"].startswith("interrupted by SIGTERM during the preparation")
+    assert first.returncode == 130 and "the partly compacted sample saved" in out, out[-2000:]
+    status = json.loads((folder / "summary.json").read_text())["status"]
+    assert status.startswith("interrupted by SIGTERM during the preparation")
+    stopped_at = int(status.split()[-1])  # "... at iteration N"
     assert not (folder / "checkpoint.json").exists()
+    partial = list((tmp_path / "samples").glob("biaxial-*.partial.yade.gz"))
+    assert len(partial) == 1 and len(list((tmp_path / "samples").glob("biaxial-*.partial.json"))) == 1
     again = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900)
-    assert again.returncode == 0 and "resumed" not in again.stdout, again.stdout[-2000:]
+    assert again.returncode == 0, again.stdout[-2000:]
+    assert f"goes on with the preparation saved in {partial[0]} at iteration {stopped_at}" in again.stdout
     assert json.loads((folder / "summary.json").read_text())["status"] == "done"
+    meta = [json.loads(p.read_text()) for p in (tmp_path / "samples").glob("biaxial-*.json")]
+    assert len(meta) == 1 and meta[0]["sample"]["prep_iterations"] > stopped_at  # the iterations go on
+    assert not list((tmp_path / "samples").glob("*.partial.*"))  # used, then removed
