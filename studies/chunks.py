@@ -549,12 +549,27 @@ def results_folder(table, out=None) -> Path:
     return Path(out) if out else records.STUDIES / Path(table).stem
 
 
-def remaining(table, scene, out, only) -> tuple[int, float]:
-    """(lines left, their loading left in ``scene``: the sum of :func:`left_fraction`) of a table's
-    ``only`` lines; the ``--until-done`` loop goes on while either falls."""
+def prepared_iterations(run_folder: Path) -> int:
+    """The compaction steps saved by a run that a stop found in its preparation (its summary's
+    status ``... during the preparation at iteration N``; the next run goes on from them), else 0."""
+    try:
+        text = str(json.loads((run_folder / "summary.json").read_text())["status"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return 0
+    m = re.search(r"during the preparation at iteration (\d+)", text)
+    return int(m.group(1)) if m else 0
+
+
+def remaining(table, scene, out, only) -> tuple[int, float, int]:
+    """(lines left, their loading left in ``scene``: the sum of :func:`left_fraction`, minus their
+    saved preparation steps: :func:`prepared_iterations`) of a table's ``only`` lines; the
+    ``--until-done`` loop goes on while this falls (a line collected, loading run, or a preparation
+    longer than a chunk carried on)."""
     table = Path(table).resolve()
     todo = matching(status(table, results_folder(table, out))[1], only)
-    return len(todo), round(sum(left_fractions(table, scene, todo).values()), 6)
+    runs = records.table_runs(table, scene)
+    return (len(todo), round(sum(left_fractions(table, scene, todo).values()), 6),
+            -sum(prepared_iterations(runs / ln["description"]) for ln in todo))
 
 
 def deadline_seconds(text: str, now: float) -> float:
@@ -643,8 +658,8 @@ def main(argv=None) -> int:
             code = main(one)
             if code in (NOTHING_FITS, INTERRUPTED):
                 return code
-            if remaining(a.table, a.scene, a.out, a.only) >= before:  # nothing collected, no loading advanced: a failing
-                return code or 1  # line (or a preparation longer than the wall limit) would loop for ever
+            if remaining(a.table, a.scene, a.out, a.only) >= before:  # nothing collected, advanced or prepared: a
+                return code or 1  # failing line would loop for ever
         return 0
     table, scene = Path(a.table).resolve(), Path(a.scene).resolve()
     for p, what in ((table, "table"), (scene, "scene")):

@@ -518,6 +518,20 @@ def test_until_done_goes_on_after_a_stopped_chunk_that_advanced_and_ends_on_one_
     shutil.rmtree(out)
     shutil.rmtree(folder)  # the line anew; every call now stops in the preparation (no checkpoint)
     assert chunks.main(args) == chunks.STOPPED
+    # a preparation longer than a chunk, saved at each stop: the loop goes on while its saved
+    # steps grow (200 after 100), and ends on a call that saved none more
+    saved = [100, 200, 200]
+
+    def preparing(cmd, env, stop_after, on_poll=None):
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / "params.json").write_text("{}")
+        status = f"interrupted by SIGTERM during the preparation at iteration {saved.pop(0)}"
+        (folder / "summary.json").write_text(json.dumps({"status": status}))
+        return True
+
+    monkeypatch.setattr(chunks, "run_batch", preparing)
+    assert chunks.main(args) == chunks.STOPPED and not saved  # three calls
+    assert chunks.prepared_iterations(folder) == 200 and chunks.prepared_iterations(tmp_path) == 0
 
 
 def test_collected_outputs_are_committed_and_run_folders_are_not(tmp_path):
