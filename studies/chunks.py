@@ -8,8 +8,8 @@ the SHA-256 of its cells). Those are small and committed; the snapshots and YADE
 the run folder (``$RUNS_ROOT/<scene>/<table>/<description>``: :func:`shapes.records.table_runs`; not committed). A line whose cells changed
 since it was collected is not done (its old outputs are replaced when it is collected again).
 
-Each call runs the next *chunk*: the lines not yet done, those begun first and each group in
-table order, as many as the cost estimate (:func:`estimate_seconds`) lets start on ``C`` cores
+Each call runs the next *chunk*: the lines not yet done, those begun first (checkpointed, or
+with their preparation saved: :func:`prepared_iterations`) and each group in table order, as many as the cost estimate (:func:`estimate_seconds`) lets start on ``C`` cores
 within ``H`` hours with :data:`MIN_CHUNK_SECONDS` left to compute (yade-batch keeps ``C`` one-thread jobs
 busy; :func:`plan` simulates that), and every core's first line whatever its length.
 No call runs longer than its wall limit (``--stop-after``, 1.1 ``H`` by default, and no later than
@@ -686,7 +686,9 @@ def main(argv=None) -> int:
     except ValueError as err:  # a faulty table line, named by the reader, or a folder of another scene
         ap.error(str(err))
     todo, n_left = matching(todo, a.only), len(todo)
-    left = left_fractions(table, scene, todo)
+    left, runs = left_fractions(table, scene, todo), records.table_runs(table, scene)
+    prepared = {ln["description"]: prepared_iterations(runs / ln["description"]) for ln in todo}
+    todo.sort(key=lambda ln: prepared[ln["description"]] == 0)  # a saved preparation first, then the table's order
     rest = sum(estimate_seconds(ln, cost, left[ln["description"]]) for ln in todo) / a.cores / 3600
     spent = sum(wall_seconds(out / "runs" / ln["description"]) for ln in done) / 3600
     print(f"[chunk] {table.name}: {len(done)} of {len(done) + n_left} lines done ({spent:.1f} core-hours measured); "
@@ -698,7 +700,9 @@ def main(argv=None) -> int:
         for ln in todo:
             f = left[ln["description"]]
             print(f"  left: line {ln['line']} {ln['description']} (about {estimate_seconds(ln, cost, f) / 60:.0f} min"
-                  + (f", {100 * (1 - f):.0f} % of its loading done" if f < 1 else "") + ")")
+                  + (f", {100 * (1 - f):.0f} % of its loading done" if f < 1 else "")
+                  + (f", its preparation saved at iteration {prepared[ln['description']]}"
+                     if prepared[ln["description"]] else "") + ")")
         return 0
     chunk, length = plan(todo, a.hours, a.cores, cost, left, a.finish)
     if not chunk:
@@ -711,7 +715,7 @@ def main(argv=None) -> int:
           flush=True)
     if a.dry_run:
         return 0
-    runs, t0 = records.table_runs(table, scene), time.time()
+    t0 = time.time()
     taken = Taken(chunk, runs, out, table)
     stopped = run_batch([str(records.REPO / "scripts" / "batch"), str(table), str(scene),
                          "--lines", ",".join(str(ln["line"]) for ln in chunk)],

@@ -534,6 +534,21 @@ def test_until_done_goes_on_after_a_stopped_chunk_that_advanced_and_ends_on_one_
     assert chunks.prepared_iterations(folder) == 200 and chunks.prepared_iterations(tmp_path) == 0
 
 
+def test_a_line_whose_preparation_was_saved_goes_before_the_lines_not_begun(tmp_path, monkeypatch, capsys):
+    """b's preparation was stopped and saved: the next chunk (one line on one core) is b, not a."""
+    t, scene, runs_root, out = toy_study(tmp_path, monkeypatch, "description n strain sigma3\na 400 0.4 1.6e6\n"
+                                         "b 400 0.4 1.6e6\n")
+    folder = runs_root / "scene" / "s" / "b"
+    folder.mkdir(parents=True)
+    (folder / "summary.json").write_text(json.dumps({"status": "interrupted by SIGTERM during the preparation at "
+                                                               "iteration 5000"}))
+    args = [str(t), str(scene), "--out", str(out), "--cores", "1", "--hours", "0.001"]
+    assert chunks.main(args + ["--dry-run"]) == 0
+    assert "next: 1 lines (b)" in capsys.readouterr().out
+    assert chunks.main(args + ["--status"]) == 0
+    assert "line 3 b (about" in (text := capsys.readouterr().out) and "its preparation saved at iteration 5000" in text
+
+
 def test_collected_outputs_are_committed_and_run_folders_are_not(tmp_path):
     """The repository's .gitignore must let git see a collected line (results/studies/<table>/runs/...)
     and ignore the bulky run folders ($RUNS_ROOT defaults to runs/ at the top): a 'runs/' pattern
