@@ -9,8 +9,9 @@ the run folder (``$RUNS_ROOT/<scene>/<table>/<description>``: :func:`shapes.reco
 since it was collected is not done (its old outputs are replaced when it is collected again).
 
 Each call runs the next *chunk*: the lines not yet done, those begun first (checkpointed, or
-with their preparation saved: :func:`prepared_iterations`) and each group in table order, as many as the cost estimate (:func:`estimate_seconds`) lets start on ``C`` cores
-within ``H`` hours with :data:`MIN_CHUNK_SECONDS` left to compute (yade-batch keeps ``C`` one-thread jobs
+with their preparation saved: :func:`prepared_iterations`) and each group in table order, as
+many as the cost estimate (:func:`estimate_seconds`) lets start on ``C`` cores within ``H``
+hours with :data:`MIN_CHUNK_SECONDS` left to compute (yade-batch keeps ``C`` one-thread jobs
 busy; :func:`plan` simulates that), and every core's first line whatever its length.
 No call runs longer than its wall limit (``--stop-after``, 1.1 ``H`` by default, and no later than
 ``--deadline``, a time of day: :func:`deadline_seconds`): then the batch is
