@@ -21,9 +21,9 @@ them, so a line longer than a session runs over several calls, each priced at wh
 loading's sphere-steps (particles x spheres per particle x strain / inertial number x
 sqrt(sigma_ref / sigma) x sqrt(E / E_ref), the steps at a fixed inertial number: the true axial
 strain of a biaxial line, the shear strain of a direct shear's sheared zone, :func:`work`) plus the
-preparation's (the same without strain / inertial number), with a coefficient taken from the lines of this table already done (their measured
-wall time; per template, since clumps and discs differ beyond their spheres: :func:`calibrate_each`),
-else :data:`DEFAULT_COST`.
+preparation's (the same without strain / inertial number), with a coefficient taken from the
+lines of this table already done (their measured wall time; per template, since clumps and
+discs differ beyond their spheres: :func:`calibrate_each`), else :data:`DEFAULT_COST`.
 Each run is analysed (:mod:`analysis.analyze`) and collected as soon as it has ended (done, or
 stopped by a guard: its summary says so, and its process no longer holds the folder's lock), while
 the batch's other runs go on (the chunk looks every :data:`POLL_SECONDS`); a run that did not
@@ -273,7 +273,8 @@ def plan(todo: list[dict], hours: float, cores: int, cost: dict, left: dict | No
     ``todo``'s order, as long as a core is free :data:`MIN_CHUNK_SECONDS` before ``hours`` end; a
     line that does not end by then is stopped at the wall limit, and a later call resumes it (from
     its checkpoint, or from its partly compacted sample when the stop came in its preparation:
-    :func:`yade_cases.sample.cached`), so no core waits idle for the chunk's end. Every core's first line is taken whatever its length.
+    :func:`yade_cases.sample.cached`), so no core waits idle for the chunk's end. Every core's
+    first line is taken whatever its length.
     With ``finish``, only lines expected to end within ``hours``, the longer ones passed over for
     the next that fit (where a stopped line's run folder would not outlive the session).
     ``left``: description -> fraction of the loading still to run (:func:`left_fraction`; 1 when
