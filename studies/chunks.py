@@ -553,13 +553,12 @@ def results_folder(table, out=None) -> Path:
 
 def prepared_iterations(run_folder: Path) -> int:
     """The compaction steps saved by a run that a stop found in its preparation (its summary's
-    status ``... during the preparation at iteration N``; the next run goes on from them), else 0."""
+    ``prep_saved_at``: :meth:`yade_cases.runfolder.Run.interrupted`; the next run goes on from
+    them), else 0."""
     try:
-        text = str(json.loads((run_folder / "summary.json").read_text())["status"])
-    except (OSError, ValueError, KeyError, TypeError):
+        return int(json.loads((run_folder / "summary.json").read_text()).get("prep_saved_at", 0))
+    except (OSError, ValueError, TypeError, AttributeError):
         return 0
-    m = re.search(r"during the preparation at iteration (\d+)", text)
-    return int(m.group(1)) if m else 0
 
 
 def remaining(table, scene, out, only) -> tuple[int, float, int]:

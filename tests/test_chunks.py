@@ -525,8 +525,9 @@ def test_until_done_goes_on_after_a_stopped_chunk_that_advanced_and_ends_on_one_
     def preparing(cmd, env, stop_after, on_poll=None):
         folder.mkdir(parents=True, exist_ok=True)
         (folder / "params.json").write_text("{}")
-        status = f"interrupted by SIGTERM during the preparation at iteration {saved.pop(0)}"
-        (folder / "summary.json").write_text(json.dumps({"status": status}))
+        n = saved.pop(0)
+        status = f"interrupted by SIGTERM during the preparation at iteration {n}"
+        (folder / "summary.json").write_text(json.dumps({"status": status, "prep_saved_at": n}))
         return True
 
     monkeypatch.setattr(chunks, "run_batch", preparing)
@@ -541,7 +542,7 @@ def test_a_line_whose_preparation_was_saved_goes_before_the_lines_not_begun(tmp_
     folder = runs_root / "scene" / "s" / "b"
     folder.mkdir(parents=True)
     (folder / "summary.json").write_text(json.dumps({"status": "interrupted by SIGTERM during the preparation at "
-                                                               "iteration 5000"}))
+                                                               "iteration 5000", "prep_saved_at": 5000}))
     args = [str(t), str(scene), "--out", str(out), "--cores", "1", "--hours", "0.001"]
     assert chunks.main(args + ["--dry-run"]) == 0
     assert "next: 1 lines (b)" in capsys.readouterr().out

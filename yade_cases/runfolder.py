@@ -332,8 +332,9 @@ class Run:
         where = "" if resumable else " during the preparation"
         if resumable:
             self.checkpoint(f"interrupted{STATE}")
+        saved = {"prep_saved_at": int(O.iter)} if preparation_saved else {}  # studies.chunks.prepared_iterations
         records.write_json(self.out / "summary.json", {"status": f"interrupted by {self.stop_signal}{where} at iteration "
-                                                                 f"{O.iter}", **self.identity})
+                                                                 f"{O.iter}", **saved, **self.identity})
         then = ("checkpoint written, a rerun resumes" if resumable else "the partly compacted sample saved, a rerun goes "
                 "on with it" if preparation_saved else "a rerun prepares the sample again")
         print(f"[{self.label}] interrupted by {self.stop_signal}{where}; {then}", flush=True)

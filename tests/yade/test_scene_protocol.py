@@ -102,9 +102,10 @@ def test_a_signal_during_the_preparation_saves_it_and_a_rerun_goes_on_from_there
     out, _ = first.communicate(timeout=120)
     out = "".join(seen) + out
     assert first.returncode == 130 and "the partly compacted sample saved" in out, out[-2000:]
-    status = json.loads((folder / "summary.json").read_text())["status"]
-    assert status.startswith("interrupted by SIGTERM during the preparation")
-    stopped_at = int(status.split()[-1])  # "... at iteration N"
+    interrupted = json.loads((folder / "summary.json").read_text())
+    assert interrupted["status"].startswith("interrupted by SIGTERM during the preparation")
+    stopped_at = interrupted["prep_saved_at"]  # what studies.chunks reads
+    assert interrupted["status"].endswith(f"at iteration {stopped_at}")
     assert not (folder / "checkpoint.json").exists()
     partial = list((tmp_path / "samples").glob("biaxial-*.partial.yade.gz"))
     assert len(partial) == 1 and len(list((tmp_path / "samples").glob("biaxial-*.partial.json"))) == 1
