@@ -38,6 +38,10 @@ all collected, 1 when some were not (named), 2 on bad input, :data:`STOPPED` whe
 stopped the batch, :data:`NOTHING_FITS` when ``--finish`` found no line to start, :data:`INTERRUPTED`
 when SIGTERM or SIGINT stopped it (its batch's runs checkpointed first).
 
+Where run folders do not outlive a session (a fresh machine each time), ``--carry`` packs the
+lines a chunk left unfinished into the results folder, to commit, and every call restores such
+packs first (:mod:`studies.carry`).
+
 The workflow (``scripts/reproduce``) and a later session call the same command and continue with
 the lines that are left; ``--status`` prints the done and remaining lines and the estimate of the
 rest.
@@ -62,6 +66,7 @@ from pathlib import Path
 from analysis import loading
 from shapes import records
 from shapes.clumps import library
+from studies import carry
 from yade_cases import launcher, params as scene_params
 
 #: Collected from a finished run folder (the small outputs; never the snapshots or states).
@@ -518,6 +523,7 @@ class Taken:
                 continue
             subprocess.run([sys.executable, "-m", "analysis.analyze", str(folder)], check=False, cwd=records.REPO)
             collect(folder, self.out, ln, self.table)
+            carry.pack_path(self.out, ln["description"]).unlink(missing_ok=True)  # the run ended: nothing to carry
             self.lines.append(ln)
             self.stale = True
             print(f"[chunk] {ln['description']} ended: collected ({len(self.lines)} of {len(self.chunk)})", flush=True)
@@ -590,6 +596,31 @@ def remaining(table, scene, out, only) -> tuple[int, float, int]:
             -sum(prepared_iterations(runs / ln["description"]) for ln in todo))
 
 
+def restore_carried(lines: list[dict], runs: Path, out: Path) -> None:
+    """Unpack each of ``lines``' carried packs (:func:`studies.carry.restore`) into its run folder
+    under ``runs`` where the folder is behind it, and say what was done with each pack found."""
+    for ln in lines:
+        pack = carry.pack_path(out, ln["description"])
+        if pack.is_file():
+            done = carry.restore(pack, runs / ln["description"], line_key(ln))
+            print(f"[chunk] {ln['description']}: carried pack {records.portable_path(pack)} {done}"
+                  + {"restored": " (the run resumes from it)", "behind": " (the run folder is as far on: left)",
+                     "stale": " (of another version of the line: left; delete it)",
+                     "in use": " (a run holds the folder: left)"}[done], flush=True)
+
+
+def pack_unfinished(lines: list[dict], runs: Path, out: Path) -> None:
+    """Pack each of ``lines``' run folders that holds a checkpoint (:func:`studies.carry.pack`) into
+    ``out/carry``, and say so (commit them)."""
+    for ln in lines:
+        dest = carry.pack(runs / ln["description"], carry.pack_path(out, ln["description"]), line_key(ln))
+        if dest is not None:
+            print(f"[chunk] {ln['description']}: carried to {records.portable_path(dest)} "
+                  f"({dest.stat().st_size / 1e6:.1f} MB; commit it, the next call resumes from it)", flush=True)
+        else:
+            print(f"[chunk] {ln['description']}: no checkpoint yet (stopped in its preparation): not carried", flush=True)
+
+
 def deadline_seconds(text: str, now: float) -> float:
     """The epoch time (s) of a ``--deadline``: ``HH:MM`` the next such local time after ``now``
     (today, or tomorrow once it has passed), or an ISO date-time (``2026-12-17T07:20``).
@@ -644,6 +675,10 @@ def main(argv=None) -> int:
                     help="start only the lines expected to end within the budget, passing longer ones over (a machine "
                          "whose run folders do not outlive the session, where a line stopped at the wall limit is lost; "
                          "python -m studies.cluster lists the lines longer than a session)")
+    ap.add_argument("--carry", action="store_true",
+                    help="pack each line left unfinished (its checkpoint, history and snapshots' arrays) into "
+                         "<out>/carry/ to commit, for a machine whose run folders do not outlive the session: the next "
+                         "call, there or on another machine, resumes it from there (studies.carry)")
     ap.add_argument("--deadline", default=None, metavar="HH:MM",
                     help="end by this local time (the next HH:MM, or an ISO date-time; the resolved time is printed): "
                          "a chunk's budget and wall limit end 5 min before it, for the checkpoints and the collection, "
@@ -704,7 +739,10 @@ def main(argv=None) -> int:
     except ValueError as err:  # a faulty table line, named by the reader, or a folder of another scene
         ap.error(str(err))
     todo, n_left = matching(todo, a.only), len(todo)
-    left, runs = left_fractions(table, scene, todo), records.table_runs(table, scene)
+    runs = records.table_runs(table, scene)
+    if not (a.dry_run or a.status):
+        restore_carried(todo, runs, out)
+    left = left_fractions(table, scene, todo)
     prepared = {ln["description"]: prepared_iterations(runs / ln["description"]) for ln in todo}
     todo.sort(key=lambda ln: prepared[ln["description"]] == 0)  # a saved preparation first, then the table's order
     rest = sum(estimate_seconds(ln, cost, left[ln["description"]]) for ln in todo) / a.cores / 3600
@@ -743,6 +781,8 @@ def main(argv=None) -> int:
                         {**os.environ, "JOBS": str(a.cores)}, stop_after * 3600, on_poll=taken)
     taken(final=True)
     missing = [ln["description"] for ln in chunk if ln not in taken.lines]
+    if a.carry:
+        pack_unfinished([ln for ln in chunk if ln not in taken.lines], runs, out)
     print(f"[chunk] {len(taken.lines)} of {len(chunk)} lines collected in {(time.time() - t0) / 3600:.2f} h"
           + (f"; not finished (the next call resumes them): {', '.join(missing)}" if missing else "")
           + ("" if taken.lines else "; the study's summaries are left as they were"), flush=True)

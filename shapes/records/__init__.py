@@ -13,4 +13,4 @@ from .progress import Progress, eta_seconds  # noqa: F401
 __all__ = ["REPO", "RESULTS", "RUN_LOCK", "STUDIES", "in_use", "collected_copy", "runs_root", "table_runs", "table_logs", "samples_root", "portable", "portable_path", "Progress", "eta_seconds",
            "write_bytes", "write_text", "write_json", "write_csv", "write_figure", "sha256", "sha256_text",
            "git_commit", "code_files", "provenance", "MANIFEST", "MixedOutputs", "OutputFolderError",
-           "check_out_folder", "swapped_folder", "check_same_run", "report_failures", "umask"]
+           "check_out_folder", "swapped_folder", "replace_folder", "check_same_run", "report_failures", "umask"]

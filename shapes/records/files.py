@@ -265,17 +265,26 @@ def swapped_folder(out: str | Path, inputs=(), parameters: dict | None = None, o
         yield new
         files = {str(p.relative_to(new)): sha256(p) for p in sorted(new.rglob("*")) if p.is_file()}
         write_json(new / MANIFEST, {"run": uuid.uuid4().hex, **provenance(inputs, parameters or {}), "files": files})
-        os.chmod(new, 0o777 & ~umask())  # mkdtemp makes 0700
-        old = None
-        if out.exists():
-            old = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.old-"))
-            os.replace(out, old / out.name)
-        os.replace(new, out)
-        if old is not None:
-            shutil.rmtree(old)
+        replace_folder(new, out)
     except BaseException:
         shutil.rmtree(new, ignore_errors=True)
         raise
+
+
+def replace_folder(new: str | Path, out: str | Path) -> Path:
+    """Move the folder ``new`` (beside ``out``, made by ``tempfile.mkdtemp``) to ``out``, replacing
+    whatever was there whole: the old folder is moved aside first and removed only after the swap, so
+    ``out`` is at each moment the old folder or the new one, never a mix."""
+    new, out = Path(new), Path(out)
+    os.chmod(new, 0o777 & ~umask())  # mkdtemp makes 0700
+    old = None
+    if out.exists():
+        old = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.old-"))
+        os.replace(out, old / out.name)
+    os.replace(new, out)
+    if old is not None:
+        shutil.rmtree(old)
+    return out
 
 
 def check_same_run(folder: str | Path, names) -> dict:

@@ -11,6 +11,7 @@ import csv
 import json
 import math
 import os
+import shutil
 import signal
 import subprocess
 
@@ -158,6 +159,31 @@ def test_a_preparation_stopped_by_a_signal_goes_on_from_where_it_stopped(tmp_pat
     assert s["status"] == "done" and (s["prep_resumes"], t["prep_resumes"]) == (1, 0)
     # compacted to the same stress: the loading's first row holds sigma_3 as the uninterrupted one does
     assert abs(rows(run)[0]["sigma3"] / 100e3 - 1) < 0.01 and abs(s["porosity0"] - t["porosity0"]) < 0.01
+
+
+def test_a_run_carried_to_a_fresh_machine_resumes_from_its_pack(tmp_path, discs):
+    """Killed after its second checkpoint, the run is packed (studies.carry), its run folder and the
+    sample cache deleted (a fresh machine), the pack restored: the rerun resumes from the carried
+    state, ends done, and its snapshots from before the stop are the uninterrupted run's bits; the
+    loading after it is the same physics (a resume redoes one step: not the same bits)."""
+    from studies import carry
+    env = {"RUNS_ROOT": str(tmp_path), "SAMPLES_ROOT": str(tmp_path / "samples"), "YADE_BATCH": f"{TABLE}:{LINES['tiny']}",
+           "YADE_CASES_INTERRUPT_AFTER": "2"}
+    res = launcher.run(SCENE, threads=1, timeout=900, cwd=tmp_path, env=env)
+    run = records.table_runs(TABLE, "periodic_biaxial", tmp_path) / "tiny"
+    assert res.returncode == 75, res.stdout[-3000:]
+    pack = carry.pack(run, tmp_path / "carry" / "tiny.tar.xz", key="k")
+    shutil.rmtree(run)
+    shutil.rmtree(tmp_path / "samples")
+    assert carry.restore(pack, run, "k") == "restored"
+    res, run = periodic(tmp_path, tmp_path / "samples", "tiny")
+    assert res.returncode == 0 and "resumed from snap_001.yade" in res.stdout, res.stdout[-3000:]
+    for k in ("snap_000.npz", "snap_001.npz"):
+        d, e = snapshot.load(run / k), snapshot.load(discs / k)
+        assert all(np.array_equal(d[f], e[f]) for f in snapshot.FIELDS)
+    s, t = (json.loads((r / "summary.json").read_text()) for r in (run, discs))
+    assert s["status"] == "done" and s["peak_friction_deg"] == pytest.approx(t["peak_friction_deg"], abs=0.5)
+    assert not (tmp_path / "samples").exists() or not list((tmp_path / "samples").glob("*.yade.gz"))  # no sample made
 
 
 def test_3d_cell_holds_both_lateral_stresses(tmp_path):

@@ -1,0 +1,124 @@
+"""Unfinished runs carried between machines (studies/carry.py, scripts/study-chunk --carry): a pack
+holds what the resume and the analysis read, restores byte for byte into a fresh machine's run
+folder, never over a folder as far on, never of a changed line, never from damaged bytes; the chunk
+driver packs what it left unfinished, restores it first at the next call and drops the pack once the
+line is collected."""
+import io
+import json
+import shutil
+import tarfile
+
+import pytest
+
+from studies import carry, chunks
+from test_chunks import toy_study
+
+
+def run_folder(root, iteration=500, status="interrupted by SIGTERM at iteration 500"):
+    """A checkpointed, unfinished run folder: three snapshots, the checkpoint at the last one."""
+    f = root / "a"
+    f.mkdir(parents=True, exist_ok=True)
+    (f / "params.json").write_text('{"n": 400}')
+    (f / "history.csv").write_text("x,wall_seconds\n0.01,10\n0.02,20\n0.03,30\n")
+    (f / "summary.json").write_text(json.dumps({"status": status}))
+    for k in range(3):
+        (f / f"snap_{k:03d}.npz").write_bytes(bytes([k]) * 1000)
+        (f / f"snap_{k:03d}.yade").write_bytes(bytes([10 + k]) * 5000)
+    (f / "checkpoint.json").write_text(json.dumps({"state_file": "snap_002.yade", "n_rows": 3, "iter": iteration,
+                                                   "state": {"snap": 3}}))
+    (f / ".lock").write_text("")
+    return f
+
+
+def test_a_pack_holds_the_resume_and_the_analysis_inputs_and_restores_them_byte_for_byte(tmp_path):
+    f = run_folder(tmp_path / "runs")
+    before = {p.name: p.read_bytes() for p in f.iterdir() if p.name != ".lock"}
+    dest = carry.pack(f, tmp_path / "out" / "carry" / "a.tar.xz", key="k1")
+    assert carry.members(f) == ["params.json", "checkpoint.json", "history.csv", "summary.json", "snap_002.yade",
+                                "snap_000.npz", "snap_001.npz", "snap_002.npz"]  # not the earlier states
+    manifest = carry.read_manifest(dest)
+    assert (manifest["key"], manifest["iter"], manifest["n_rows"]) == ("k1", 500, 3)
+    shutil.rmtree(tmp_path / "runs")  # a fresh machine
+    assert carry.restore(dest, f, "k1") == "restored"
+    after = {p.name: p.read_bytes() for p in f.iterdir()}
+    assert after == {k: v for k, v in before.items() if k not in ("snap_000.yade", "snap_001.yade")}
+    assert carry.restore(dest, f, "k1") == "behind"  # as far on now: nothing done twice
+
+
+def test_a_folder_as_far_on_a_finished_run_a_changed_line_and_a_held_folder_are_left(tmp_path):
+    f = run_folder(tmp_path / "runs")
+    dest = carry.pack(f, tmp_path / "a.tar.xz", key="k1")
+    run_folder(tmp_path / "runs", iteration=900)  # this machine went on past the pack
+    assert carry.restore(dest, f, "k1") == "behind"
+    assert json.loads((f / "checkpoint.json").read_text())["iter"] == 900
+    run_folder(tmp_path / "runs", iteration=100, status="done")  # ended here (not yet collected)
+    assert carry.restore(dest, f, "k1") == "behind" and json.loads((f / "summary.json").read_text())["status"] == "done"
+    run_folder(tmp_path / "runs", iteration=100)
+    assert carry.restore(dest, f, "k2") == "stale"  # another version of the line
+    import fcntl
+    with open(f / ".lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        assert carry.restore(dest, f, "k1") == "in use"
+    assert carry.restore(dest, f, "k1") == "restored"
+
+
+def test_a_damaged_pack_is_refused_naming_the_member_and_the_folder_is_left(tmp_path):
+    f = run_folder(tmp_path / "runs")
+    dest = carry.pack(f, tmp_path / "a.tar.xz", key="k1")
+    with tarfile.open(dest, "r:xz") as tar:  # the same manifest, one snapshot's bytes changed
+        parts = {m.name: tar.extractfile(m).read() for m in tar.getmembers()}
+    parts["snap_001.npz"] = b"x" + parts["snap_001.npz"][1:]
+    with tarfile.open(dest, "w:xz") as tar:
+        for name, data in parts.items():
+            info = tarfile.TarInfo(name)
+            info.size = len(data)
+            tar.addfile(info, io.BytesIO(data))
+    shutil.rmtree(f)
+    f.mkdir()
+    (f / "params.json").write_text("{}")  # a fresh start's folder, kept when the pack is refused
+    with pytest.raises(ValueError, match="snap_001.npz differs from its SHA-256"):
+        carry.restore(dest, f, "k1")
+    assert [p.name for p in f.iterdir()] == ["params.json"]
+    assert not [p for p in f.parent.iterdir() if p.name.startswith(".")]  # no temporary folder left
+
+
+def test_a_folder_without_a_checkpoint_is_not_packed_and_a_missing_state_is_named(tmp_path):
+    f = run_folder(tmp_path)
+    (f / "checkpoint.json").unlink()
+    assert carry.pack(f, tmp_path / "a.tar.xz", "k") is None and not (tmp_path / "a.tar.xz").exists()
+    f = run_folder(tmp_path)
+    (f / "snap_002.yade").unlink()
+    with pytest.raises(FileNotFoundError, match="names snap_002.yade, which is missing"):
+        carry.pack(f, tmp_path / "a.tar.xz", "k")
+
+
+def test_the_chunk_carries_an_unfinished_line_to_a_fresh_machine_and_drops_the_pack_once_collected(
+        tmp_path, monkeypatch, capsys):
+    """First call: the stand-in batch leaves line a checkpointed at iteration 500; --carry packs it.
+    The run folders are then lost (a fresh machine). Second call: before its batch runs, a's folder
+    holds the carried checkpoint (the stand-in sees it and finishes the run); a is collected and its
+    pack removed."""
+    t, scene, runs_root, out = toy_study(tmp_path, monkeypatch, "description n strain sigma3\na 400 0.4 1.6e6\n")
+    runs = runs_root / "scene" / "s"
+    seen = []
+
+    def fake_batch(cmd, env, stop_after, on_poll=None):
+        f = runs / "a"
+        seen.append(json.loads((f / "checkpoint.json").read_text())["iter"] if (f / "checkpoint.json").is_file() else None)
+        if seen[-1] is None:
+            run_folder(runs)
+        else:
+            (f / "summary.json").write_text(json.dumps({"status": "done"}))
+            (f / "provenance.json").write_text("{}")
+        return False
+
+    monkeypatch.setattr(chunks, "run_batch", fake_batch)
+    args = [str(t), str(scene), "--out", str(out), "--hours", "1", "--cores", "1", "--carry"]
+    assert chunks.main(args) == 1  # not finished
+    pack = out / "carry" / "a.tar.xz"
+    assert pack.is_file() and "a: carried to" in capsys.readouterr().out
+    shutil.rmtree(runs_root)
+    assert chunks.main(args) == 0
+    assert seen == [None, 500]
+    assert "a: carried pack <outside>/a.tar.xz restored (the run resumes from it)" in capsys.readouterr().out
+    assert chunks.collected(out, chunks.launcher.table_lines(t)[0]) and not pack.exists()
