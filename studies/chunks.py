@@ -523,7 +523,7 @@ class Taken:
                 continue
             subprocess.run([sys.executable, "-m", "analysis.analyze", str(folder)], check=False, cwd=records.REPO)
             collect(folder, self.out, ln, self.table)
-            carry.pack_path(self.out, ln["description"]).unlink(missing_ok=True)  # the run ended: nothing to carry
+            carry.drop(carry.pack_path(self.out, ln["description"]))  # the run ended: nothing to carry
             self.lines.append(ln)
             self.stale = True
             print(f"[chunk] {ln['description']} ended: collected ({len(self.lines)} of {len(self.chunk)})", flush=True)
@@ -601,7 +601,7 @@ def restore_carried(lines: list[dict], runs: Path, out: Path) -> None:
     under ``runs`` where the folder is behind it, and say what was done with each pack found."""
     for ln in lines:
         pack = carry.pack_path(out, ln["description"])
-        if pack.is_file():
+        if pack.is_dir():
             done = carry.restore(pack, runs / ln["description"], line_key(ln))
             print(f"[chunk] {ln['description']}: carried pack {records.portable_path(pack)} {done}"
                   + {"restored": " (the run resumes from it)", "behind": " (the run folder is as far on: left)",
@@ -615,8 +615,9 @@ def pack_unfinished(lines: list[dict], runs: Path, out: Path) -> None:
     for ln in lines:
         dest = carry.pack(runs / ln["description"], carry.pack_path(out, ln["description"]), line_key(ln))
         if dest is not None:
+            size = sum(p.stat().st_size for p in dest.iterdir())
             print(f"[chunk] {ln['description']}: carried to {records.portable_path(dest)} "
-                  f"({dest.stat().st_size / 1e6:.1f} MB; commit it, the next call resumes from it)", flush=True)
+                  f"({size / 1e6:.1f} MB; commit it, the next call resumes from it)", flush=True)
         else:
             print(f"[chunk] {ln['description']}: no checkpoint yet (stopped in its preparation): not carried", flush=True)
 

@@ -3,10 +3,8 @@ holds what the resume and the analysis read, restores byte for byte into a fresh
 folder, never over a folder as far on, never of a changed line, never from damaged bytes; the chunk
 driver packs what it left unfinished, restores it first at the next call and drops the pack once the
 line is collected."""
-import io
 import json
 import shutil
-import tarfile
 
 import pytest
 
@@ -33,11 +31,15 @@ def run_folder(root, iteration=500, status="interrupted by SIGTERM at iteration 
 def test_a_pack_holds_the_resume_and_the_analysis_inputs_and_restores_them_byte_for_byte(tmp_path):
     f = run_folder(tmp_path / "runs")
     before = {p.name: p.read_bytes() for p in f.iterdir() if p.name != ".lock"}
-    dest = carry.pack(f, tmp_path / "out" / "carry" / "a.tar.xz", key="k1")
+    dest = carry.pack(f, tmp_path / "out" / "carry" / "a", key="k1")
     assert carry.members(f) == ["params.json", "checkpoint.json", "history.csv", "summary.json", "snap_002.yade",
                                 "snap_000.npz", "snap_001.npz", "snap_002.npz"]  # not the earlier states
     manifest = carry.read_manifest(dest)
     assert (manifest["key"], manifest["iter"], manifest["n_rows"]) == ("k1", 500, 3)
+    assert sorted(p.name for p in dest.iterdir()) == sorted(["carry.json", "params.json", "checkpoint.json", "history.csv",
+                                                            "summary.json", "snap_002.yade.xz", "snap_000.npz",
+                                                            "snap_001.npz", "snap_002.npz"])  # the state compressed
+    assert (dest / "snap_000.npz").read_bytes() == before["snap_000.npz"]  # a snapshot as it is: stored once by git
     shutil.rmtree(tmp_path / "runs")  # a fresh machine
     assert carry.restore(dest, f, "k1") == "restored"
     after = {p.name: p.read_bytes() for p in f.iterdir()}
@@ -47,7 +49,7 @@ def test_a_pack_holds_the_resume_and_the_analysis_inputs_and_restores_them_byte_
 
 def test_a_folder_as_far_on_a_finished_run_a_changed_line_and_a_held_folder_are_left(tmp_path):
     f = run_folder(tmp_path / "runs")
-    dest = carry.pack(f, tmp_path / "a.tar.xz", key="k1")
+    dest = carry.pack(f, tmp_path / "a", key="k1")
     run_folder(tmp_path / "runs", iteration=900)  # this machine went on past the pack
     assert carry.restore(dest, f, "k1") == "behind"
     assert json.loads((f / "checkpoint.json").read_text())["iter"] == 900
@@ -64,19 +66,12 @@ def test_a_folder_as_far_on_a_finished_run_a_changed_line_and_a_held_folder_are_
 
 def test_a_damaged_pack_is_refused_naming_the_member_and_the_folder_is_left(tmp_path):
     f = run_folder(tmp_path / "runs")
-    dest = carry.pack(f, tmp_path / "a.tar.xz", key="k1")
-    with tarfile.open(dest, "r:xz") as tar:  # the same manifest, one snapshot's bytes changed
-        parts = {m.name: tar.extractfile(m).read() for m in tar.getmembers()}
-    parts["snap_001.npz"] = b"x" + parts["snap_001.npz"][1:]
-    with tarfile.open(dest, "w:xz") as tar:
-        for name, data in parts.items():
-            info = tarfile.TarInfo(name)
-            info.size = len(data)
-            tar.addfile(info, io.BytesIO(data))
+    dest = carry.pack(f, tmp_path / "a", key="k1")
+    (dest / "snap_001.npz").write_bytes(b"x" + (dest / "snap_001.npz").read_bytes()[1:])  # one byte changed
     shutil.rmtree(f)
     f.mkdir()
     (f / "params.json").write_text("{}")  # a fresh start's folder, kept when the pack is refused
-    with pytest.raises(ValueError, match="snap_001.npz differs from its SHA-256"):
+    with pytest.raises(ValueError, match="snap_001.npz: differs from its SHA-256"):
         carry.restore(dest, f, "k1")
     assert [p.name for p in f.iterdir()] == ["params.json"]
     assert not [p for p in f.parent.iterdir() if p.name.startswith(".")]  # no temporary folder left
@@ -85,11 +80,11 @@ def test_a_damaged_pack_is_refused_naming_the_member_and_the_folder_is_left(tmp_
 def test_a_folder_without_a_checkpoint_is_not_packed_and_a_missing_state_is_named(tmp_path):
     f = run_folder(tmp_path)
     (f / "checkpoint.json").unlink()
-    assert carry.pack(f, tmp_path / "a.tar.xz", "k") is None and not (tmp_path / "a.tar.xz").exists()
+    assert carry.pack(f, tmp_path / "pack", "k") is None and not (tmp_path / "pack").exists()
     f = run_folder(tmp_path)
     (f / "snap_002.yade").unlink()
     with pytest.raises(FileNotFoundError, match="names snap_002.yade, which is missing"):
-        carry.pack(f, tmp_path / "a.tar.xz", "k")
+        carry.pack(f, tmp_path / "pack", "k")
 
 
 def test_the_chunk_carries_an_unfinished_line_to_a_fresh_machine_and_drops_the_pack_once_collected(
@@ -115,10 +110,10 @@ def test_the_chunk_carries_an_unfinished_line_to_a_fresh_machine_and_drops_the_p
     monkeypatch.setattr(chunks, "run_batch", fake_batch)
     args = [str(t), str(scene), "--out", str(out), "--hours", "1", "--cores", "1", "--carry"]
     assert chunks.main(args) == 1  # not finished
-    pack = out / "carry" / "a.tar.xz"
-    assert pack.is_file() and "a: carried to" in capsys.readouterr().out
+    pack = out / "carry" / "a"
+    assert pack.is_dir() and "a: carried to" in capsys.readouterr().out
     shutil.rmtree(runs_root)
     assert chunks.main(args) == 0
     assert seen == [None, 500]
-    assert "a: carried pack <outside>/a.tar.xz restored (the run resumes from it)" in capsys.readouterr().out
+    assert "a: carried pack <outside>/a restored (the run resumes from it)" in capsys.readouterr().out
     assert chunks.collected(out, chunks.launcher.table_lines(t)[0]) and not pack.exists()

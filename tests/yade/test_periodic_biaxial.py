@@ -172,7 +172,7 @@ def test_a_run_carried_to_a_fresh_machine_resumes_from_its_pack(tmp_path, discs)
     res = launcher.run(SCENE, threads=1, timeout=900, cwd=tmp_path, env=env)
     run = records.table_runs(TABLE, "periodic_biaxial", tmp_path) / "tiny"
     assert res.returncode == 75, res.stdout[-3000:]
-    pack = carry.pack(run, tmp_path / "carry" / "tiny.tar.xz", key="k")
+    pack = carry.pack(run, tmp_path / "carry" / "tiny", key="k")
     shutil.rmtree(run)
     shutil.rmtree(tmp_path / "samples")
     assert carry.restore(pack, run, "k") == "restored"
