@@ -113,6 +113,8 @@ def test_the_chunk_carries_an_unfinished_line_to_a_fresh_machine_and_drops_the_p
     pack = out / "carry" / "a"
     assert pack.is_dir() and "a: carried to" in capsys.readouterr().out
     shutil.rmtree(runs_root)
+    assert chunks.main(args[:-1] + ["--status"]) == 0  # priced from the pack (x = 0.03 of 0.4 in true strain), left
+    assert "a (about 0 min, 6 % of its loading done)" in capsys.readouterr().out and not runs_root.exists()
     assert chunks.main(args) == 0
     assert seen == [None, 500]
     assert "a: carried pack <outside>/a restored (the run resumes from it)" in capsys.readouterr().out
