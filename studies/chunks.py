@@ -23,7 +23,8 @@ sqrt(sigma_ref / sigma) x sqrt(E / E_ref), the steps at a fixed inertial number:
 strain of a biaxial line, the shear strain of a direct shear's sheared zone, :func:`work`) plus the
 preparation's (the same without strain / inertial number), with a coefficient taken from the
 lines of this table already done (their measured wall time; per template, since clumps and
-discs differ beyond their spheres: :func:`calibrate_each`), else :data:`DEFAULT_COST`.
+discs differ beyond their spheres: :func:`calibrate_each`) and from the carried ones as far as
+they ran (:func:`carried_progress`), else :data:`DEFAULT_COST`.
 Each run is analysed (:mod:`analysis.analyze`) and collected as soon as it has ended (done, or
 stopped by a guard: its summary says so, and its process no longer holds the folder's lock), while
 the batch's other runs go on (the chunk looks every :data:`POLL_SECONDS`); a run that did not
@@ -121,6 +122,9 @@ DEADLINE_MARGIN_SECONDS = 300.0
 POLL_SECONDS = 60.0
 #: The fewest done lines whose measured / estimated ratios give a price's range (:func:`calibrate`).
 SPREAD_LINES = 3
+#: The least share of its loading a carried line must have run to take part in the calibration
+#: (:func:`carried_progress`): the loading's start holds the stage change and its first snapshot.
+BEGUN_SHARE = 0.1
 
 
 
@@ -248,6 +252,37 @@ def left_fractions(table, scene, lines: list[dict]) -> dict:
             return source if finished(source) else own
         return own
     return {ln["description"]: left_fraction(folder(ln), ln) for ln in lines}
+
+
+def cut(line: dict, x: float) -> dict:
+    """The table line loaded only to ``x`` (its ``strain``, or a direct shear's ``displacement``,
+    set to ``x``): what a run stopped there has run, to price with :func:`work`."""
+    return {**line, ("displacement" if is_direct_shear(line) else "strain"): x}
+
+
+def carried_progress(out: Path, line: dict) -> tuple[dict, float] | None:
+    """(the line :func:`cut` at its carried checkpoint, the run's wall seconds up to it) of a line
+    carried in ``out/carry`` (:mod:`studies.carry`: committed, like a done line); None when it has
+    no pack, a stale one (another version of the line), or one that has run less than
+    :data:`BEGUN_SHARE` of its loading. Such a line prices its template as a done line does: a
+    template none of whose lines is done yet would otherwise take the other templates' coefficient,
+    which counts spheres but not the time step (seed 2's two-sphere clumps step at 0.95-1.06e-7 s
+    at 1.6 MPa, against 1.8e-7 for the discs and 2.1e-7 for the rhombus)."""
+    pack = carry.pack_path(out, line["description"])
+    try:
+        manifest = carry.read_manifest(pack)
+        if manifest["key"] != line_key(line):
+            return None
+        with open(pack / "history.csv") as f:
+            head, *rows = f.read().splitlines()[: int(manifest["n_rows"]) + 1]
+        cols, row = head.split(","), rows[-1].split(",")
+        x, seconds = float(row[cols.index("x")]), float(row[cols.index("wall_seconds")])
+    except (OSError, ValueError, KeyError, IndexError):
+        return None
+    whole = loading_length(line)
+    if whole <= 0 or 1 - loading_length(line, x) / whole < BEGUN_SHARE:
+        return None
+    return cut(line, x), seconds
 
 
 def calibrate(done: list[tuple[dict, float]]) -> dict:
@@ -542,8 +577,9 @@ def finished(run_folder: Path) -> bool:
 
 
 def status(table: Path, out: Path, scene: str | None = None) -> tuple[list[dict], list[dict], dict]:
-    """(done lines, remaining lines, calibrated cost per template: :func:`calibrate_each`) of a table
-    whose runs are collected under ``out``.
+    """(done lines, remaining lines, calibrated cost per template: :func:`calibrate_each`, on the done
+    lines and the carried ones as far as they ran, :func:`carried_progress`) of a table whose runs
+    are collected under ``out``.
 
     Raises
     ------
@@ -560,7 +596,8 @@ def status(table: Path, out: Path, scene: str | None = None) -> tuple[list[dict]
     for ln in lines:  # every line's templates exist, before any work
         work(ln)
     done = [ln for ln in lines if collected(out, ln)]
-    cost = calibrate_each([(ln, wall_seconds(out / "runs" / ln["description"])) for ln in done])
+    begun = [p for ln in lines if ln not in done for p in [carried_progress(out, ln)] if p]
+    cost = calibrate_each([(ln, wall_seconds(out / "runs" / ln["description"])) for ln in done] + begun)
     return done, [ln for ln in lines if ln not in done], cost
 
 

@@ -119,3 +119,27 @@ def test_the_chunk_carries_an_unfinished_line_to_a_fresh_machine_and_drops_the_p
     assert seen == [None, 500]
     assert "a: carried pack <outside>/a restored (the run resumes from it)" in capsys.readouterr().out
     assert chunks.collected(out, chunks.launcher.table_lines(t)[0]) and not pack.exists()
+
+
+def test_a_carried_line_prices_its_template_from_the_loading_it_has_run(tmp_path, monkeypatch):
+    """Line b's template has no done line; its pack has run to x = 0.2 in 2 x the default's estimate
+    of that much (preparation and loading to 0.2): b's template is priced at 2 x the default, and the
+    other template, none of whose lines has run, gets no coefficient of its own; a pack of a changed
+    line, or one short of BEGUN_SHARE of its loading, prices nothing."""
+    RHOMBUS, CIRCLE = "results/clumps/library_2d/seed2_rhombus.npz", "results/clumps/library_2d/seed2_circular.npz"
+    t, scene, runs_root, out = toy_study(tmp_path, monkeypatch, "description templates n strain sigma3\n"
+                                         f"a '{RHOMBUS}' 400 0.4 1.6e6\nb '{CIRCLE}' 400 0.4 1.6e6\n")
+    a, b = chunks.launcher.table_lines(t)
+    expected = chunks.estimate_seconds(chunks.cut(b, 0.2), chunks.DEFAULT_COST)
+    f = run_folder(tmp_path / "runs")
+    (f / "history.csv").write_text(f"x,wall_seconds\n0.1,10\n0.15,20\n0.2,{2 * expected}\n")
+    carry.pack(f, carry.pack_path(out, "b"), chunks.line_key(b))
+    cost = chunks.status(t, out)[2]
+    assert cost[CIRCLE]["loading"] == pytest.approx(2 * chunks.DEFAULT_COST["loading"])
+    assert chunks.estimate_seconds(b, cost) == pytest.approx(2 * chunks.estimate_seconds(b, chunks.DEFAULT_COST))
+    assert RHOMBUS not in cost  # nothing of a's template has run
+    carry.pack(f, carry.pack_path(out, "b"), "another version of the line")
+    assert CIRCLE not in chunks.status(t, out)[2]
+    (f / "history.csv").write_text("x,wall_seconds\n0.01,10\n0.015,20\n0.02,30\n")  # 4 % of the true strain
+    carry.pack(f, carry.pack_path(out, "b"), chunks.line_key(b))
+    assert CIRCLE not in chunks.status(t, out)[2]
