@@ -122,7 +122,9 @@ def steps(full: bool) -> list[Step]:
         # the tables left to a cluster, priced with the collected lines, beside their SLURM commands (studies/cluster.py)
         Step("cluster_jobs", [[sys.executable, "-m", "studies.cluster", "--out", "results/studies"]],
              [f"yade_cases/tables/{t}.table" for t in cluster.stems()]
-             + [f"results/studies/*/runs/*/{f}" for f in ("line.json", "history.csv")], [],  # cluster.inputs()
+             # cluster.inputs(), less the carried lines' packs (there are none once every line is collected; a
+             # price they moved is redone with the next collection)
+             + [f"results/studies/*/runs/*/{f}" for f in ("line.json", "history.csv")], [],
              [f"results/studies/cluster_jobs{x}" for x in (".md", ".json", "_provenance.json")], 5, clean=False),
     ]
     if full:

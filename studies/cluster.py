@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 from shapes import records
-from studies import chunks
+from studies import carry, chunks
 from yade_cases import table as tables
 
 #: Where the tables are.
@@ -145,11 +145,13 @@ def price(stem: str, cluster: dict = CLUSTER, tables_dir: Path = TABLES, results
 
 def inputs(cluster: dict = CLUSTER, tables_dir: Path = TABLES, results_dir: Path | None = None) -> list[Path]:
     """What the prices are made of, per table: the table, and its collected lines and their wall
-    times (the coefficients): committed files only, never this machine's run folders."""
+    times (the coefficients), and its carried lines' manifests and histories
+    (:func:`studies.chunks.carried_progress`): committed files only, never this machine's run folders."""
     names = sorted(set(cluster) | {c for v in cluster.values() if (c := Job(*v).calibration)})
     return [*(Path(tables_dir) / f"{stem}.table" for stem in stems(cluster)),
-            *(p for name in names for f in ("line.json", "history.csv")
-              for p in sorted((_results(name, results_dir) / "runs").glob(f"*/{f}")))]
+            *(p for name in names for sub, files in (("runs", ("line.json", "history.csv")),
+                                                     (carry.FOLDER, (carry.MANIFEST, "history.csv")))
+              for f in files for p in sorted((_results(name, results_dir) / sub).glob(f"*/{f}")))]
 
 
 def command(path: Path, scene: str, lines: list[int]) -> str:

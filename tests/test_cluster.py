@@ -124,3 +124,24 @@ def test_a_line_resumed_here_is_priced_whole_for_the_cluster_and_no_run_folder_i
         tables / "toy.table") if ln["description"] in ("big1", "big2")]
     assert row == before and row["core_hours"] == pytest.approx(sum(whole), abs=0.05)
     assert not any(p.is_relative_to(tmp_path / "runs") for p in cluster.inputs(entry, tables, tmp_path / "results"))
+
+
+def test_a_carried_line_is_priced_whole_at_the_coefficient_its_progress_measured(tmp_path, monkeypatch):
+    # the pack (committed) says big2 ran to x = 0.2 in twice the default's estimate of that much: the cluster
+    # still starts it afresh, at twice the default's price, and the pack is an input of the price
+    from studies import carry
+    monkeypatch.setenv("RUNS_ROOT", str(tmp_path / "runs"))
+    tables, entry = toy(tmp_path)
+    lines = {ln["description"]: ln for ln in chunks.launcher.table_lines(tables / "toy.table")}
+    before = cluster.price("toy", entry, tables, tmp_path / "results")
+    run = tmp_path / "runs" / "big2"
+    run.mkdir(parents=True)
+    spent = 2 * chunks.estimate_seconds(chunks.cut(lines["big2"], 0.2), chunks.DEFAULT_COST)
+    (run / "history.csv").write_text(f"x,wall_seconds\n0.1,5\n0.2,{spent}\n")
+    (run / "checkpoint.json").write_text(json.dumps({"state_file": "snap_001.yade", "n_rows": 2, "iter": 10}))
+    (run / "snap_001.yade").write_bytes(b"state")
+    pack = carry.pack(run, carry.pack_path(tmp_path / "results" / "toy", "big2"), chunks.line_key(lines["big2"]))
+    row = cluster.price("toy", entry, tables, tmp_path / "results")
+    whole = sum(chunks.estimate_seconds(lines[d], chunks.DEFAULT_COST) for d in ("big1", "big2")) / 3600
+    assert before["core_hours"] == pytest.approx(whole, abs=0.05) and row["core_hours"] == pytest.approx(2 * whole, abs=0.05)
+    assert pack / carry.MANIFEST in cluster.inputs(entry, tables, tmp_path / "results")
