@@ -783,7 +783,7 @@ def main(argv=None) -> int:
     left = left_fractions(table, scene, todo)
     for ln in todo:  # a pack not restored (a dry run, or a folder in use) is priced where it stands: it holds
         pack = carry.pack_path(out, ln["description"])  # the checkpoint and history a run folder would
-        if pack.is_dir():
+        if pack.is_dir() and carry.read_manifest(pack)["key"] == line_key(ln):
             left[ln["description"]] = min(left[ln["description"]], left_fraction(pack, ln))
     prepared = {ln["description"]: prepared_iterations(runs / ln["description"]) for ln in todo}
     todo.sort(key=lambda ln: prepared[ln["description"]] == 0)  # a saved preparation first, then the table's order
