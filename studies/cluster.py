@@ -114,15 +114,17 @@ def price(stem: str, cluster: dict = CLUSTER, tables_dir: Path = TABLES, results
     calib_done: list = []
     path = Path(tables_dir) / f"{table_of(stem, cluster)}.table"
     done, todo, cost = chunks.status(path, _results(stem, results_dir), Path(scene).stem)
-    source = f"{stem}'s {len(done)} collected lines"
+    carried = sum(1 for ln in todo if chunks.carried_progress(_results(stem, results_dir), ln))
+    lines = f"{len(done)} collected" + (f" and {carried} carried" if carried else "") + " lines"
+    source = f"{stem}'s {lines}"
     if calibration:
         calib_done, _, calib_cost = chunks.status(Path(tables_dir) / f"{calibration}.table", _results(calibration, results_dir))
         if calib_done:  # a template's own lines price it; the calibration table prices the others (not one
             own = {t: c for t, c in cost.items() if t}  # fast line of the table's for all; none while none is done)
             cost = {**calib_cost, **own}
-            source = (f"{stem}'s {len(done)} collected lines for their {len(own)} templates, " if own else "") + \
+            source = (f"{stem}'s {lines} for their {len(own)} templates, " if own else "") + \
                 f"{calibration}'s {len(calib_done)} collected lines for the rest"
-    if not done and not calib_done:
+    if not done and not carried and not calib_done:
         source = ("the default coefficients (studies/chunks.py; a direct shear's SHEAR_COST from seed1_reduced's "
                   "six runs)")
     n_left = len(todo)

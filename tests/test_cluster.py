@@ -145,3 +145,4 @@ def test_a_carried_line_is_priced_whole_at_the_coefficient_its_progress_measured
     whole = sum(chunks.estimate_seconds(lines[d], chunks.DEFAULT_COST) for d in ("big1", "big2")) / 3600
     assert before["core_hours"] == pytest.approx(whole, abs=0.05) and row["core_hours"] == pytest.approx(2 * whole, abs=0.05)
     assert pack / carry.MANIFEST in cluster.inputs(entry, tables, tmp_path / "results")
+    assert row["priced_with"] == "toy's 0 collected and 1 carried lines"
