@@ -97,8 +97,8 @@ SHEAR_COST = 3.0
 #: the two hours a command may run here (a session is 3 h on 2 cores, and the tests and the
 #: commits take most of the third). A line estimated longer on one core does not finish in one
 #: chunk: it finishes here only over several, where its run folder ($RUNS_ROOT) outlives the
-#: session (a new checkout has none), else on a cluster; :mod:`studies.cluster` lists such lines
-#: and ``--finish`` does not start them.
+#: session (a new checkout has none) or is carried in the repository (``--carry``: :mod:`studies.carry`),
+#: else on a cluster; :mod:`studies.cluster` lists such lines and ``--finish`` does not start them.
 CHUNK_HOURS = 1.8
 #: Exit status of a call whose batch the wall limit stopped (its runs checkpointed; the next call
 #: resumes them): the ``--until-done`` loop goes on after it.
