@@ -48,13 +48,15 @@ def test_the_paper_table_in_the_cell_is_an_entry_of_its_own_priced_by_its_own_ru
     assert len(done) >= 3 and cell["lines_for_cluster"] == len(todo) == len(lines) - len(done)
     calib_done, _, calib = chunks.status(records.REPO / "yade_cases/tables/walls_vs_periodic.table",
                                          records.STUDIES / "walls_vs_periodic")
-    own = {t for t in cost if t}  # the templates with collected lines price themselves, the calibration the rest
-    assert cell["priced_with"] == (f"seed2_paper_periodic_biaxial's {len(done)} collected lines for their {len(own)} "
+    own = {t for t in cost if t}  # the templates with collected (or carried) lines price themselves, the calibration the rest
+    carried = sum(1 for ln in todo if chunks.carried_progress(records.STUDIES / "seed2_paper_periodic_biaxial", ln))
+    assert cell["priced_with"] == (f"seed2_paper_periodic_biaxial's {len(done)} collected"
+                                   + (f" and {carried} carried" if carried else "") + f" lines for their {len(own)} "
                                    f"templates, walls_vs_periodic's {len(calib_done)} collected lines for the rest")
     merged = {**calib, **{t: cost[t] for t in own}}
     assert cell["core_hours"] == pytest.approx(sum(chunks.estimate_seconds(ln, merged) for ln in todo) / 3600, abs=0.05)
-    elongated = next(ln for ln in todo if "elongated1" in ln["templates"])  # none of its lines collected
-    assert chunks.estimate_seconds(elongated, merged) == chunks.estimate_seconds(elongated, calib)
+    other = next(ln for ln in todo if ln["templates"] not in own)  # none of its lines collected or carried
+    assert chunks.estimate_seconds(other, merged) == chunks.estimate_seconds(other, calib)
     assert cell["command"] == ("sbatch --array="
                                + tables.line_ranges([ln["line"] for ln in todo])
                                + " scripts/slurm-array yade_cases/tables/seed2_paper.table yade_cases/periodic_biaxial.py")
