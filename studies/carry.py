@@ -100,6 +100,9 @@ def pack(run_folder: Path, dest: Path, key: str) -> Path | None:
         for n in names:
             if n == ck["state_file"]:
                 (new / _stored(n, n)).write_bytes(lzma.compress((run_folder / n).read_bytes(), preset=6))
+            elif n == "checkpoint.json":  # the scene's state names its files repository-relative (records.portable);
+                records.write_json(new / n, records.portable(ck))  # a resume reopens none of them
+                manifest["files"][n] = records.sha256(new / n)
             else:
                 shutil.copyfile(run_folder / n, new / n)
         records.write_json(new / MANIFEST, manifest)

@@ -8,6 +8,7 @@ import shutil
 
 import pytest
 
+from shapes.records import REPO
 from studies import carry, chunks
 from test_chunks import toy_study
 
@@ -23,7 +24,7 @@ def run_folder(root, iteration=500, status="interrupted by SIGTERM at iteration 
         (f / f"snap_{k:03d}.npz").write_bytes(bytes([k]) * 1000)
         (f / f"snap_{k:03d}.yade").write_bytes(bytes([10 + k]) * 5000)
     (f / "checkpoint.json").write_text(json.dumps({"state_file": "snap_002.yade", "n_rows": 3, "iter": iteration,
-                                                   "state": {"snap": 3}}))
+                                                   "state": {"snap": 3, "sample": str(REPO / "runs" / "s.yade.gz")}}))
     (f / ".lock").write_text("")
     return f
 
@@ -43,7 +44,8 @@ def test_a_pack_holds_the_resume_and_the_analysis_inputs_and_restores_them_byte_
     shutil.rmtree(tmp_path / "runs")  # a fresh machine
     assert carry.restore(dest, f, "k1") == "restored"
     after = {p.name: p.read_bytes() for p in f.iterdir()}
-    assert after == {k: v for k, v in before.items() if k not in ("snap_000.yade", "snap_001.yade")}
+    assert json.loads(after.pop("checkpoint.json"))["state"]["sample"] == "runs/s.yade.gz"  # no machine path
+    assert after == {k: v for k, v in before.items() if k not in ("snap_000.yade", "snap_001.yade", "checkpoint.json")}
     assert carry.restore(dest, f, "k1") == "behind"  # as far on now: nothing done twice
 
 

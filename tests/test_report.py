@@ -108,12 +108,8 @@ def _strings(obj):
 
 
 def test_no_committed_result_records_a_machine_path():
-    # a carried pack (results/studies/*/carry/, studies/carry.py) is a run folder's checkpoint, restored byte for
-    # byte and checked by its SHA-256s, not a result: its scene state names the files the run was started with
     bad = []
     for path in sorted((REPO / "results").rglob("*")):
-        if "carry" in path.relative_to(REPO / "results").parts[2:3]:
-            continue
         if path.suffix == ".json":
             bad += [f"{path.relative_to(REPO)}: {s}" for s in _strings(json.loads(path.read_text()))
                     if os.path.isabs(s) or ABSOLUTE.search(s)]
