@@ -12,7 +12,8 @@ taken so far, as they are (not their ``snap_*.yade`` states, which no analysis r
 never changes once written, so git stores each once however many sessions carry its line; a
 session adds the new snapshots and the new state. ``carry.json`` names the line (its key: a
 changed line is not carried on), the iteration, the history rows, the commit and every file's
-SHA-256 as it was in the run folder.
+SHA-256 as it was in the run folder (``checkpoint.json`` as stored: its scene state's paths made
+repository-relative by :func:`shapes.records.portable`, since a resume reopens none of them).
 
 Every call of the chunk driver first :func:`restore`\\ s the packs of its lines into their run
 folders when the folder has no checkpoint as far on (a fresh machine), so the line resumes where the
