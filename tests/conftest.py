@@ -19,16 +19,27 @@ def bundled_grains():
     return outline_files.read_outline_csv(BUNDLED)
 
 
-@pytest.fixture
-def run_yade(tmp_path):
-    """Run a YADE scene headless with one thread; returns the JSON it wrote to its first argument."""
+def _yade_runner(folder: Path):
+    """Run a YADE scene headless with one thread in ``folder``; returns the JSON it wrote to its first argument."""
     def run(script, *args, threads=1, timeout=300, env=None):
         try:
             launcher.yade_executable()
         except launcher.YadeMissing as err:
             pytest.fail(f"{err} -- YADE tests never skip")
-        out = tmp_path / f"{Path(script).stem}-{len(list(tmp_path.iterdir()))}.json"
-        res = launcher.run(REPO / script, [out, *args], threads=threads, timeout=timeout, cwd=tmp_path, env=env)
+        out = folder / f"{Path(script).stem}-{len(list(folder.iterdir()))}.json"
+        res = launcher.run(REPO / script, [out, *args], threads=threads, timeout=timeout, cwd=folder, env=env)
         assert res.returncode == 0, f"YADE failed ({res.returncode}):\n{res.stdout[-3000:]}\n{res.stderr[-3000:]}"
         return json.loads(out.read_text())
     return run
+
+
+@pytest.fixture
+def run_yade(tmp_path):
+    """Run a YADE scene headless with one thread; returns the JSON it wrote to its first argument."""
+    return _yade_runner(tmp_path)
+
+
+@pytest.fixture(scope="module")
+def run_yade_once(tmp_path_factory):
+    """:func:`run_yade` for a module-scoped fixture (one YADE run shared by a module's tests)."""
+    return _yade_runner(tmp_path_factory.mktemp("yade"))

@@ -10,7 +10,8 @@ equivalent diameters, the same for clumps and their sphere control.
 2D (``dim=2``): discs are spheres in the plane z = 0 with 3 degrees of freedom (x, y, rotation
 about z, ``blockedDOFs="zXY"``); their mass is that of a disc of thickness ``thickness``: rho *
 area * t, polar inertia rho * t * J (J of the disc union), so that stresses are forces over
-(length x t).
+(length x t). The inertia is set isotropic, J about every axis (:func:`planar`: YADE integrates a
+body with a blocked rotation component by component in the global frame).
 
 Cloud: particles on a lattice of cells one largest bounding diameter wide, each at a random place
 within its cell (no overlap by construction, no lattice columns), random orientations,
@@ -197,8 +198,29 @@ def insert(template: dict, d: float, centre, rotation, mat: int, density: float,
                 "inertia": rotation @ np.diag(moments) @ rotation.T}
         pid, _, checks = insert_clump(centres, radii, mat, density, mass=mass)
     if dim == 2:
-        O.bodies[pid].state.blockedDOFs = "zXY"
+        planar(pid, density * moments[2])
     return pid, checks
+
+
+def planar(pid: int, polar: float) -> None:
+    """Give particle ``pid`` of a 2D scene its three degrees of freedom (x, y and the rotation about
+    z: ``blockedDOFs="zXY"``) and the inertia (J, J, J), J = ``polar`` its polar moment (kg m^2).
+
+    A body with a blocked rotation takes NewtonIntegrator's spherical integrator, which divides each
+    *global* torque component by the same component of ``state.inertia``, a vector YADE otherwise
+    reads in the body's own frame. A clump whose members lie on one line has two equal principal
+    moments in 3D, and YADE's frame puts the plane's normal on either of its two short axes: seed
+    2's two-sphere clumps had it on the body's y axis in 86-89 % of 2000, so with the lamina's
+    moments (J/2 about an in-plane axis, J about the normal) their rotation in the plane was
+    integrated with J/2. An isotropic inertia reads the same in every frame (the kinetic energy too).
+    The tilts' moments are never integrated (blocked), and set to J they do not limit
+    GlobalStiffnessTimeStepper, which does not know blocked degrees of freedom: a tilt's rotational
+    stiffness is at most the in-plane rotation's (contact normals in the plane), where the lamina's
+    J/2 made the blocked tilts give the discs' step (1.77e-7 s at 100 kPa against 1.87e-7 from
+    the rotation in the plane)."""
+    st = O.bodies[pid].state
+    st.blockedDOFs = "zXY"
+    st.inertia = Vector3(polar, polar, polar)
 
 
 def populate(templates, particles, mat: int, density: float, dim: int, thickness: float, stretch=(1.0, 1.0, 1.0)):

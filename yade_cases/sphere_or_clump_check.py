@@ -22,24 +22,27 @@ CIRCLE = "results/clumps/library_2d/seed2_circular.npz"
 D, N, GAP, STEPS, RHO = 1e-3, 10, 0.999, 1500, 2650.0
 
 
-def build(clump: bool, nudge: float = 0.0, n: int = N) -> list[int]:
+def build(clump: bool, nudge: float = 0.0, n: int = N, grain: str = CIRCLE, safety: float | None = 0.5,
+          dt_update: int = 10, gap: float = GAP) -> list[int]:
     """The lattice of n x n discs at rest in a fresh periodic scene, with the scenes' engines and
     the velocity gradient; ``clump``: as one-sphere clumps; ``nudge`` (m) moves the first grain
-    along x. Returns the grains' ids."""
-    template = sample.load_templates(str(records.REPO / CIRCLE), 2)[0]
+    along x; ``grain``: another 2D template of the library; ``gap``: the lattice's spacing (D);
+    ``safety`` and ``dt_update``: the time stepper's (None: the fixed step 1e-7 s). Returns the
+    grains' ids."""
+    template = sample.load_templates(str(records.REPO / grain), 2)[0]
     rng = np.random.default_rng(1)
     O.reset()
     O.periodic = True
-    O.cell.hSize = Matrix3(n * GAP * D, 0, 0, 0, n * GAP * D, 0, 0, 0, 3 * D)
+    O.cell.hSize = Matrix3(n * gap * D, 0, 0, 0, n * gap * D, 0, 0, 0, 3 * D)
     mat = scene.material(3.2e9, 0.5, RHO)
     ids = []
     for k in range(n * n):
-        c = np.array([(k % n + 0.5) * GAP * D, (k // n + 0.5) * GAP * D, 1.5 * D])
+        c = np.array([(k % n + 0.5) * gap * D, (k // n + 0.5) * gap * D, 1.5 * D])
         c[:2] += rng.uniform(-2e-6, 2e-6, 2)
         c[0] += nudge if k == 0 else 0.0
         pid, _ = sample.insert(template, D, c, sample.random_rotation(rng, 2), mat, RHO, 2, D, clump=clump)
         ids.append(pid)
-    O.engines = scene.engines(None, 0.0, 0.5, 10)
+    O.engines = scene.engines(None, 0.0, safety, dt_update)
     O.cell.velGrad = Matrix3(-0.02, 0.005, 0, 0, 0.01, 0, 0, 0, 0)
     O.dt = 1e-7
     return ids
