@@ -111,8 +111,20 @@ def pack(run_folder: Path, dest: Path, key: str) -> Path | None:
 
 
 def read_manifest(path: Path) -> dict:
-    """The manifest of a pack (:data:`MANIFEST`)."""
-    return json.loads((Path(path) / MANIFEST).read_text())
+    """The manifest of a pack (:data:`MANIFEST`).
+
+    Raises
+    ------
+    ValueError
+        The pack has no readable manifest (files left behind by hand, or by a pack deleted from
+        git but not from the disk), naming the folder and the fix.
+    """
+    try:
+        return json.loads((Path(path) / MANIFEST).read_text())
+    except (OSError, ValueError) as err:
+        raise ValueError(f"{records.portable_path(Path(path))}: a carried pack without a readable {MANIFEST} "
+                         f"({type(err).__name__}); check it out again from git, or delete the folder (the line "
+                         "then starts again)") from None
 
 
 def _iteration(run_folder: Path) -> int:

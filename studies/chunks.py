@@ -777,6 +777,12 @@ def main(argv=None) -> int:
     except ValueError as err:  # a faulty table line, named by the reader, or a folder of another scene
         ap.error(str(err))
     todo, n_left = matching(todo, a.only), len(todo)
+    try:  # a damaged pack is named before any work
+        for ln in todo:
+            if (pack := carry.pack_path(out, ln["description"])).is_dir():
+                carry.read_manifest(pack)
+    except ValueError as err:
+        ap.error(str(err))
     runs = records.table_runs(table, scene)
     if not (a.dry_run or a.status):
         restore_carried(todo, runs, out)

@@ -145,3 +145,17 @@ def test_a_carried_line_prices_its_template_from_the_loading_it_has_run(tmp_path
     (f / "history.csv").write_text("x,wall_seconds\n0.01,10\n0.015,20\n0.02,30\n")  # 4 % of the true strain
     carry.pack(f, carry.pack_path(out, "b"), chunks.line_key(b))
     assert CIRCLE not in chunks.status(t, out)[2]
+
+
+def test_a_pack_without_its_manifest_is_named_before_any_work(tmp_path, monkeypatch, capsys):
+    """A pack deleted from git leaves its untracked snapshots on the disk: the chunk stops with exit 2
+    naming the folder and the fix, and starts no batch."""
+    t, scene, runs_root, out = toy_study(tmp_path, monkeypatch, "description n strain sigma3\na 400 0.4 1.6e6\n")
+    (out / "carry" / "a").mkdir(parents=True)
+    (out / "carry" / "a" / "snap_013.npz").write_bytes(b"left behind")
+    monkeypatch.setattr(chunks, "run_batch", lambda *a, **k: pytest.fail("a batch was started"))
+    with pytest.raises(SystemExit) as stop:
+        chunks.main([str(t), str(scene), "--out", str(out), "--hours", "1", "--cores", "1", "--carry"])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert "/a: a carried pack without a readable carry.json" in err and "delete the folder" in err
