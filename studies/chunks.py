@@ -266,8 +266,8 @@ def carried_progress(out: Path, line: dict) -> tuple[dict, float] | None:
     no pack, a stale one (another version of the line), or one that has run less than
     :data:`BEGUN_SHARE` of its loading. Such a line prices its template as a done line does: a
     template none of whose lines is done yet would otherwise take the other templates' coefficient,
-    which counts spheres but not the time step (seed 2's two-sphere clumps step at 0.95-1.06e-7 s
-    at 1.6 MPa, against 1.8e-7 for the discs and 2.1e-7 for the rhombus)."""
+    which counts spheres but not the time step (the rhombus steps at 2.1e-7 s at 1.6 MPa, the discs
+    at 1.8e-7)."""
     pack = carry.pack_path(out, line["description"])
     try:
         manifest = carry.read_manifest(pack)

@@ -216,7 +216,7 @@ def planar(pid: int, polar: float) -> None:
     The tilts' moments are never integrated (blocked), and set to J they do not limit
     GlobalStiffnessTimeStepper, which does not know blocked degrees of freedom: a tilt's rotational
     stiffness is at most the in-plane rotation's (contact normals in the plane), where the lamina's
-    J/2 made the blocked tilts give the discs' step (1.77e-7 s at 100 kPa against 1.87e-7 from
+    J/2 made the blocked tilts give the discs' step (1.80e-7 s at 1.6 MPa against 2.02e-7 from
     the rotation in the plane)."""
     st = O.bodies[pid].state
     st.blockedDOFs = "zXY"
