@@ -48,10 +48,15 @@ QUICK_REFERENCE = {"time_step": 0.1, "loading_rate": 3e-4, "damping": None, "sph
                    "sample_size": 200, "precision": "yade-longdouble"}
 
 
+def param_of(knob: str) -> str:
+    """The scene parameter a knob sets (:data:`KNOBS`, or a paired-only knob's own name)."""
+    return KNOBS[knob][0] if knob in KNOBS else knob
+
+
 def base_setting(knob: str, quick: bool):
     """The knob's setting in the base case (what the studies use unless a cheaper one is shown to
     be within the tolerance)."""
-    param = KNOBS[knob][0]
+    param = param_of(knob)
     if knob == "spheres_per_clump":
         return 10  # results/clumps/library_2d holds 10-disc clumps
     if param == "build":
@@ -64,11 +69,17 @@ def base_setting(knob: str, quick: bool):
 #: that a setting's error is a per-seed difference and sample-to-sample scatter cancels; four seeds;
 #: knob -> (settings, reference). The time step is GlobalStiffnessTimeStepper's safety coefficient
 #: (1 is its stability limit for a lone contact).
-PAIRED = {"time_step": ([0.1, 0.3, 0.5, 0.7, 0.9], 0.1), "loading_rate": ([2e-4, 5e-4, 1e-3, 2e-3], 2e-4)}
+PAIRED = {"time_step": ([0.1, 0.3, 0.5, 0.7, 0.9], 0.1), "loading_rate": ([2e-4, 5e-4, 1e-3, 2e-3], 2e-4),
+          "rotational_inertia": ([0.5, 1.0, 2.0], 1.0)}
 PAIRED_SEEDS = (1, 2, 3, 4)
 #: The time-step series asks only for the peak (docs/methods.md#12-numerical-quality): 8 % strain is
 #: well past it (the dense samples peak at 0.5-3 %), at half the cost of the base case's 15 %.
-PAIRED_BASE = {"time_step": {"strain": 0.08}}
+PAIRED_BASE = {"time_step": {"strain": 0.08},
+               # the factor on the moments of inertia (the scene's rotational_inertia): seed 2's elongated 2,
+               # whose two-sphere clumps turned with half their polar moment until 2026-12-25 (docs/methods.md,
+               # section 9.2), at the studies' inertial number, to the peak
+               "rotational_inertia": {"templates": "'results/clumps/library_2d/seed2_elongated2.npz'", "strain": 0.05,
+                                      "inertial": 2e-4}}
 
 #: Rate mode (``--rate``): the inertial-number series on one prepared sample per (shape, seed), to
 #: test the extrapolation of the friction angles to I -> 0 (:mod:`analysis.rate`) against the
@@ -97,18 +108,19 @@ def paired_cases(knobs=tuple(PAIRED)) -> list[dict]:
     """The paired mode's (knob, setting, seed) lines, for the ``knobs`` asked."""
     rows = []
     for knob, (settings, ref) in ((k, PAIRED[k]) for k in knobs):
-        param = KNOBS[knob][0]
+        param = param_of(knob)
         for value in settings:
             for seed in PAIRED_SEEDS:
                 line = {**BASE, **PAIRED_BASE.get(knob, {}), "seed": seed, param: value, "prep_safety": BASE["safety"],
                         "prep_damping": BASE["damping"]}
-                rows.append(case(knob, value, ref, line, quick=False, paired=True))
+                rows.append(case(knob, value, ref, line, quick=False, paired=True)
+                            | {"shape": Path(line["templates"].strip("'")).stem.removeprefix("seed2_")})
     return rows
 
 
 def case(knob: str, value, ref, line: dict, quick: bool, paired: bool) -> dict:
     """One (knob, setting, seed) case: its cases.csv columns and the table line it runs."""
-    build = value if KNOBS[knob][0] == "build" else "yade-double"
+    build = value if param_of(knob) == "build" else "yade-double"
     return {"description": f"{knob}__{value}__s{line['seed']}", "knob": knob, "setting": value, "reference": value == ref,
             "reference_knob": REFERENCE_KNOB.get(knob, knob), "paired": paired,
             "base": value == base_setting(knob, quick), "build": build, "line": line}

@@ -80,6 +80,8 @@ SHARED = {
     "damping": Param(0.2, float, "YADE's non-viscous damping of the shearing", 0.0, 0.99),
     "safety": Param(0.3, float, "GlobalStiffnessTimeStepper safety coefficient of the shearing", 0.0, 1.0, True),
     "dt_update": Param(100, int, "steps between two time-step updates", 1, 1e6),
+    "rotational_inertia": Param(1.0, float, "factor on every particle's moments of inertia during the shearing (1: "
+                                            "its own; a knob of the paired numerical study)", 0.0, 100.0, True),
     "prep_safety": Param(0.0, float, "the preparation's time-step safety (0: the shearing's)", 0.0, 1.0),
     "prep_damping": Param(-1.0, float, "the preparation's damping (< 0: the shearing's)", -1.0, 0.99),
     "stress_damping": Param(0.25, float, "TriaxialStressController stressDamping of the stress servo", 0.0, 0.99),

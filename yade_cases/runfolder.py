@@ -58,7 +58,17 @@ def extends(old: dict, new: dict) -> bool:
         isinstance(old.get(k), (int, float)) and isinstance(new.get(k), (int, float)) and new[k] > old[k] for k in ends)
 
 
-def take_over(out: Path, params: dict, scene: str, label: str) -> None:
+def with_defaults(old: dict, defaults: dict | None) -> dict:
+    """A run folder's saved parameters ``old`` with each parameter it predates at its default: a
+    parameter added to a scene later (its default what the scene did before) is no difference, so
+    its run folders still resume and still count as done. ``old`` itself when empty (no run)."""
+    if not old or not defaults:
+        return old
+    plain = json.loads(json.dumps(defaults, default=records._plain))
+    return {**{k: v for k, v in plain.items() if k not in old}, **old}
+
+
+def take_over(out: Path, params: dict, scene: str, label: str, defaults: dict | None = None) -> None:
     """Start the run folder ``out`` of a line with a ``continues`` column from the finished run of
     the same description in that table (same scene): a copy of its folder (its ``.lock`` and the
     analysis' files left out), made beside ``out`` and renamed into place, so the source is never
@@ -80,7 +90,7 @@ def take_over(out: Path, params: dict, scene: str, label: str) -> None:
     if summary.get("status") != "done" or not (src / "checkpoint.json").is_file():
         raise SystemExit(f"{out}: continues {src}, which is not a finished run (status {summary.get('status')!r}); "
                          "finish its own line first, or leave the continues column out")
-    old = json.loads((src / "params.json").read_text())
+    old = with_defaults(json.loads((src / "params.json").read_text()), defaults)
     as_line = {**old, "table": params["table"], "continues": source_table}
     new = json.loads(json.dumps(params, default=records._plain))
     if not extends(as_line, new):
@@ -177,10 +187,11 @@ class Run:
 
     ``identity``: what the run is (:func:`yade_cases.params.record`), written into ``params.json``
     and ``summary.json``. ``stage``/``strain``/``target`` feed the progress line printed every
-    ``every`` seconds.
+    ``every`` seconds. ``defaults``: each parameter's default, for the run folders saved before a
+    parameter was added (:func:`with_defaults`).
     """
 
-    def __init__(self, name: str, params: dict, out, identity: dict, every: float = 5.0):
+    def __init__(self, name: str, params: dict, out, identity: dict, every: float = 5.0, defaults: dict | None = None):
         self.name, self.P, self.out, self.every, self.identity = name, params, Path(out), every, identity
         self.state: dict = {"snap": 0}
         self.rows: list[dict] = []
@@ -189,7 +200,7 @@ class Run:
         self.resumed, self.stop_signal, self.finished = False, None, False
         self.git = records.git_commit()  # the code this run starts with (provenance)
         self.out.parent.mkdir(parents=True, exist_ok=True)
-        take_over(self.out, {**params, **identity}, name, self.label)
+        take_over(self.out, {**params, **identity}, name, self.label, defaults)
         self.source = None
         self.out.mkdir(exist_ok=True)
         self._lock = open(self.out / records.RUN_LOCK, "w")
@@ -201,7 +212,7 @@ class Run:
             sys.exit(EXIT["locked"])
         summary, ckpt, saved = self.out / "summary.json", self.out / "checkpoint.json", self.out / "params.json"
         plain = json.loads(json.dumps({**params, **identity}, default=records._plain))
-        old = json.loads(saved.read_text()) if saved.is_file() else {}
+        old = with_defaults(json.loads(saved.read_text()) if saved.is_file() else {}, defaults)
         if old and params.get("continues") and old.get("table") == params["continues"]:
             self.source = old["table"]  # a copied run not yet extended: its table is the one it continues
             old = {**old, "table": params["table"], "continues": params["continues"]}

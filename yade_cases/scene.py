@@ -132,6 +132,16 @@ def rotation_cap(fraction: float = ROTATION_CAP) -> float:
     return fraction * dt if math.isfinite(dt) else 1e300
 
 
+def scale_inertia(factor: float) -> None:
+    """Multiply every particle's moments of inertia by ``factor`` (the shearing's
+    ``rotational_inertia``, a knob of the paired numerical study: how much the rotations' inertia
+    moves a quasi-static result), and the time stepper's cap with them (:func:`rotation_cap`)."""
+    for pid in measure.particles():
+        st = O.bodies[pid].state
+        st.inertia = st.inertia * factor
+    find(GlobalStiffnessTimeStepper).maxDt = rotation_cap()
+
+
 def find(kind):
     """The engine of type ``kind`` in ``O.engines``."""
     return next(e for e in O.engines if isinstance(e, kind))
@@ -224,7 +234,8 @@ class Scene:
 
     def __init__(self):
         try:
-            P = params.read(self.name, {**params.SHARED, **self.SPEC})
+            spec = {**params.SHARED, **self.SPEC}
+            P = params.read(self.name, spec)
             self.check(P)
         except (params.ParamError, sample.SampleError) as err:
             print(f"[{self.name}] refused before any work: {err}", file=sys.stderr, flush=True)
@@ -234,7 +245,8 @@ class Scene:
         self.prep_damping = P["prep_damping"] if P["prep_damping"] >= 0 else P["damping"]
         self.stress = params.confining_stress(P)
         out = Path(sys.argv[1]) if len(sys.argv) > 1 else runfolder.run_dir(P, self.name)
-        self.run = runfolder.Run(self.name, P, out, params.record(self.name, self.kind, P))
+        self.run = runfolder.Run(self.name, P, out, params.record(self.name, self.kind, P),
+                                 defaults={k: p.default for k, p in spec.items()})
         import __main__
         __main__.SCENE = self  # the PyRunners call SCENE.tick() / SCENE.prep_tick()
         self.prep_failed = None
@@ -383,6 +395,8 @@ class Scene:
             O.engines = self.start(meta)
             find(GlobalStiffnessTimeStepper).timestepSafetyCoefficient = self.P["safety"]
             find(NewtonIntegrator).damping = self.P["damping"]
+            if self.P["rotational_inertia"] != 1.0:
+                scale_inertia(self.P["rotational_inertia"])
         self.bind()
         self.energy = measure.Energy(run.state.setdefault("energy", {}), find(self.CONTROLLER), self.prescribed(),
                                      work_sign=self.WORK_SIGN)

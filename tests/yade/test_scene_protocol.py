@@ -77,12 +77,24 @@ def test_ctrl_c_stops_at_a_checkpoint_a_rerun_resumes_and_a_second_process_is_re
     s = json.loads((folder / "summary.json").read_text())
     ck = json.loads((folder / "checkpoint.json").read_text())
     assert s["status"].startswith("interrupted by SIGINT") and ck["state_file"] == "interrupted.yade"
+    saved = json.loads((folder / "params.json").read_text())  # a folder saved before a parameter was added:
+    del saved["rotational_inertia"]  # the parameter at its default is no difference (runfolder.with_defaults)
+    (folder / "params.json").write_text(json.dumps(saved))
     again = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
     assert again.returncode == 0 and "resumed from interrupted.yade" in again.stdout, again.stdout[-2000:]
     done = json.loads((folder / "summary.json").read_text())
     assert done["status"] == "done" and done["peak_friction_deg"] > 15
     wall = [float(r["wall_seconds"]) for r in csv.DictReader(open(folder / "history.csv"))]
     assert all(b >= a for a, b in zip(wall, wall[1:]))  # the resumed run's time goes on from the checkpoint's
+    saved = json.loads((folder / "params.json").read_text())
+    saved.pop("rotational_inertia", None)
+    (folder / "params.json").write_text(json.dumps(saved))
+    rerun = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    assert rerun.returncode == 0 and "already done" in rerun.stdout, rerun.stdout[-2000:]
+    saved["rotational_inertia"] = 0.5  # a real difference is still one
+    (folder / "params.json").write_text(json.dumps(saved))
+    refused = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    assert refused.returncode != 0 and "rotational_inertia" in refused.stdout + refused.stderr
 
 
 def test_a_signal_during_the_preparation_saves_it_and_a_rerun_goes_on_from_there(tmp_path):
