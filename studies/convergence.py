@@ -56,6 +56,8 @@ def param_of(knob: str) -> str:
 def base_setting(knob: str, quick: bool):
     """The knob's setting in the base case (what the studies use unless a cheaper one is shown to
     be within the tolerance)."""
+    if knob not in KNOBS:  # a paired-only knob: the studies run at its reference, the scenes' default
+        return PAIRED[knob][1]
     param = param_of(knob)
     if knob == "spheres_per_clump":
         return 10  # results/clumps/library_2d holds 10-disc clumps

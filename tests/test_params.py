@@ -79,3 +79,18 @@ def test_a_continues_column_names_another_table_beside_the_line_s_own(tmp_path):
         with pytest.raises(ParamError) as err:
             read(tmp_path, "description strain continues", f"run 0.6 {cell}")
         assert words in str(err.value) and "leave the column out" in str(err.value)
+
+
+def test_the_rotational_inertia_knob_acts_on_the_shearing_only():
+    """The paired study's rotational_inertia lines of one seed differ in that parameter alone (that
+    they share one prepared sample, analysis.numerics checks from their run folders)."""
+    from studies import convergence
+    rows = convergence.paired_cases(["rotational_inertia"])
+    assert sorted({r["setting"] for r in rows}) == [0.5, 1.0, 2.0] and len(rows) == 12
+    assert {r["shape"] for r in rows} == {"elongated2"} and {r["line"]["inertial"] for r in rows} == {2e-4}
+    by_seed = {}
+    for r in rows:
+        line = {k: v for k, v in r["line"].items() if k != "rotational_inertia"}
+        by_seed.setdefault(r["line"]["seed"], []).append(line)
+    assert all(all(x == lines[0] for x in lines) for lines in by_seed.values())
+    assert [r["base"] for r in rows if r["setting"] == 1.0] == [True] * 4
