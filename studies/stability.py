@@ -74,7 +74,8 @@ def cases(root: Path, quick: bool) -> list[dict]:
             "refused", {"safety": 3.0, "prep_max_iterations": 50_000}),
            ("loading_500x", "inertial number 0.5", "stopped", {"inertial": 0.5})]
     if quick:
-        keep = {"stiffness_E_over_sigma_10", "stiffness_E_over_sigma_1e4", "stiffness_E_over_sigma_1e5", "aspect_ratio_0.2", "tiny_members_small_budget",
+        keep = {"stiffness_E_over_sigma_10", "stiffness_E_over_sigma_1e4", "stiffness_E_over_sigma_1e5", "aspect_ratio_0.2", "tiny_members",
+                "tiny_members_small_budget",  # tiny_members: where a time-step cap too high shows (scene.rotation_cap)
                 "near_rigid_walls", "loading_500x"}
         out = [c for c in out if c[0] in keep]
     return out

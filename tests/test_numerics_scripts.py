@@ -27,7 +27,7 @@ def test_stability_check_quick(tmp_path):
     # at E = 1e5 sigma the lateral wall lets go at the start of the loading (sigma_3 read 0, a 90-degree
     # "peak" before the servo guard): stopped, naming the limit
     assert rows["stiffness_E_over_sigma_1e5"]["outcome"] == "stopped" and "limit servo" in rows["stiffness_E_over_sigma_1e5"]["message"]
-    for case in ("stiffness_E_over_sigma_1e4", "aspect_ratio_0.2", "near_rigid_walls"):
+    for case in ("stiffness_E_over_sigma_1e4", "aspect_ratio_0.2", "tiny_members", "near_rigid_walls"):
         assert rows[case]["outcome"] == "stable" and float(rows[case]["energy_balance_error"]) < 0.01
 
 

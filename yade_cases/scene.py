@@ -119,7 +119,10 @@ def rotation_cap(fraction: float = ROTATION_CAP) -> float:
     bundled real grains' 10-disc clumps). Each particle (smallest principal inertia I, reach rho =
     largest centre distance + radius from its centroid) gets one contact of the stiffest kind,
     k = 2 E r_max, at the lever arm rho: ``fraction * min_p sqrt(I / (k rho^2))``. Compact shapes
-    (discs, seed 2's clumps) are bound by translation well below it."""
+    (discs, seed 2's clumps) are bound by translation well below it. In 2D I is J/2: the cap was
+    validated there while a 2D particle's tilt moment (J/2) was its smallest, and with J (since
+    :func:`yade_cases.sample.planar`) the stability suite's clumps of 20 members down to 0.02 r_eq
+    left the box in their preparation."""
     dt = math.inf
     for pid, members in measure.particles().items():
         st = O.bodies[pid].state
@@ -127,6 +130,8 @@ def rotation_cap(fraction: float = ROTATION_CAP) -> float:
         c = st.pos
         reach = max((b.state.pos - c).norm() + b.shape.radius for b in members)
         inertia = min(st.inertia[0], st.inertia[1], st.inertia[2]) if len(members) > 1 or st.inertia[2] > 0 else 0.0
+        if "X" in st.blockedDOFs and "Y" in st.blockedDOFs:  # 2D: J/2, where the lamina's tilt moment put it
+            inertia *= 0.5
         if inertia > 0:
             dt = min(dt, math.sqrt(inertia / (k * reach ** 2)))
     return fraction * dt if math.isfinite(dt) else 1e300
