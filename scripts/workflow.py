@@ -199,9 +199,13 @@ def steps(full: bool) -> list[Step]:
             Step("convergence", [["scripts/convergence-study"]], [LIB2D, OUTLINES],
                  [], ["results/numerics/error_vs_runtime.csv"],
                  3600, clean=False),
-            Step("convergence_paired", [["scripts/convergence-study", "--paired"]], [LIB2D],
-                 [], ["results/numerics/paired/error_vs_runtime.csv"],
+            Step("convergence_paired", [["scripts/convergence-study", "--paired", "--knobs", "time_step,loading_rate"]],
+                 [LIB2D], [], ["results/numerics/paired/error_vs_runtime.csv"],
                  1500, clean=False),
+            # the rotations' inertia (docs/methods.md, section 12), its own folder
+            Step("convergence_paired_inertia", [["scripts/convergence-study", "--paired", "--knobs", "rotational_inertia",
+                                                 "--out", "results/numerics/paired_inertia"]],
+                 [LIB2D], [], ["results/numerics/paired_inertia/error_vs_runtime.csv"], 420, clean=False),
             Step("stability", [["scripts/stability-check"]], [LIB2D], [],
                  ["results/numerics/stability.csv"], 1800, clean=False),
         ]
