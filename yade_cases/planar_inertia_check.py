@@ -16,10 +16,18 @@ circular grain (a sphere), elongated2 (two spheres on a line) and the rhombus (f
   with the lamina's moments, J/2, in their place;
 - ``tilts``: the same lattice at the fixed step 1e-7 s twice (1500 steps), with the tilt moments J
   and with the lamina's J/2: the grains' positions and spins (the tilts are never integrated:
-  equal bits).
+  equal bits);
+- ``frames``: for each of seed 2's eight shapes, the share of 500 grains at random orientations
+  whose YADE frame has its z axis off the plane's normal.
+
+``yade -n -x -j1 yade_cases/planar_inertia_check.py OUT.json --state FILE`` instead reads a saved 2D
+scene (a run's snapshot ``snap_*.yade`` or a cached sample): YADE's step, the step the time stepper
+takes from each axis, the free degrees of freedom's, and the share of its clumps with the frame off
+the normal.
 """
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 from yade import O
@@ -80,10 +88,9 @@ def spin(grain: str, before: bool) -> dict:
             "frames_off_the_normal": int(off)}
 
 
-def free_step() -> tuple[float, float]:
-    """The step sqrt(2) safety min over the particles of sqrt(m / max(k_x, k_y)) and sqrt(J / k_rz)
-    from the contacts now (GlobalStiffnessTimeStepper's sums, the free degrees of freedom only), and
-    what the tilts give with the lamina's moments (:func:`lamina`) in their place."""
+def stiffness_sums() -> list:
+    """GlobalStiffnessTimeStepper's sums from the contacts now, per particle (a clump with its
+    members'): (body, k (3,) translational, k_r (3,) rotational about the global axes)."""
     n = len(O.bodies)
     k, kr = np.zeros((n, 3)), np.zeros((n, 3))
     for i in O.interactions:
@@ -94,19 +101,78 @@ def free_step() -> tuple[float, float]:
         for b, r in ((i.id1, i.geom.refR1), (i.id2, i.geom.refR2)):
             k[b] += nn * (kn - ks) + ks
             kr[b] += ks * r ** 2 * np.array([nn[1] + nn[2], nn[0] + nn[2], nn[0] + nn[1]])
-    free, tilt = math.inf, math.inf
+    out = []
     for b in O.bodies:
-        if b.isClumpMember:
+        if b.isClumpMember or not b.dynamic:
             continue
         ids = [b.id, *b.shape.members.keys()] if b.isClump else [b.id]
-        kb, krb = k[ids].sum(axis=0), kr[ids].sum(axis=0)
-        if krb[2] == 0:
-            continue
-        st, j = b.state, b.state.inertia[2]
-        free = min(free, st.mass / max(kb[0], kb[1]), j / krb[2])
+        if kr[ids, 2].sum() > 0:
+            out.append((b, k[ids].sum(axis=0), kr[ids].sum(axis=0)))
+    return out
+
+
+def polar_now(b) -> float:
+    """A body's moment about the global z axis from its inertia as YADE holds it (body axes)."""
+    m = b.state.ori.toRotationMatrix()
+    return sum(m[2, j] ** 2 * b.state.inertia[j] for j in range(3))
+
+
+def free_step(safety: float = SAFETY) -> tuple[float, float]:
+    """The step c min over the particles of sqrt(m / max(k_x, k_y)) and sqrt(J / k_rz) (the free
+    degrees of freedom only, J about the global z axis; c = 1.41044 safety, GlobalStiffnessTimeStepper's
+    sqrt(2)), and what the tilts give with the lamina's moments, J/2, in their place."""
+    free, tilt = math.inf, math.inf
+    for b, kb, krb in stiffness_sums():
+        j = polar_now(b)
+        free = min(free, b.state.mass / max(kb[0], kb[1]), j / krb[2])
         tilt = min(tilt, 0.5 * j / krb[0], 0.5 * j / krb[1])
-    c = 1.41044 * SAFETY  # GlobalStiffnessTimeStepper's sqrt(2)
+    c = 1.41044 * safety
     return c * math.sqrt(free), c * math.sqrt(tilt)
+
+
+def axis_steps(safety: float) -> dict:
+    """The step GlobalStiffnessTimeStepper takes from each axis: translation (its largest
+    stiffness) and the rotations, each moment of ``state.inertia`` (body axes) against the
+    stiffness about the global axis of the same index, as the stepper reads them (s)."""
+    out = dict.fromkeys(("translation", "rotation_x", "rotation_y", "rotation_z"), math.inf)
+    for b, kb, krb in stiffness_sums():
+        out["translation"] = min(out["translation"], b.state.mass / kb.max())
+        for j, a in enumerate("xyz"):
+            if krb[j] > 0:
+                out[f"rotation_{a}"] = min(out[f"rotation_{a}"], b.state.inertia[j] / krb[j])
+    return {a: 1.41044 * safety * math.sqrt(v) for a, v in out.items()}
+
+
+def frames_off_the_normal() -> int:
+    """The clumps whose body frame has no z axis along the plane's normal."""
+    return sum(1 for b in O.bodies if b.isClump and abs(b.state.ori.toRotationMatrix()[2, 2]) < 0.5)
+
+
+def frames(n: int = 500) -> dict:
+    """Per seed-2 shape, the share of ``n`` grains at random orientations (far apart, inserted as
+    the scenes insert them) whose YADE frame has its z axis off the plane's normal."""
+    rng, out = np.random.default_rng(5), {}
+    for path in sorted((records.REPO / "results/clumps/library_2d").glob("seed2_*.npz")):
+        t = sample.load_templates(str(path), 2)[0]
+        O.reset()
+        mat = scene.material(3.2e9, 0.5, RHO)
+        for k in range(n):
+            sample.insert(t, D, np.array([3 * D * k, 0, 0]), sample.random_rotation(rng, 2), mat, RHO, 2, D)
+        out[path.stem.removeprefix("seed2_")] = frames_off_the_normal() / n
+    return out
+
+
+def state_steps(path: str) -> dict:
+    """For a saved 2D scene (a run's snapshot or sample): YADE's step, the step per axis as the
+    time stepper reads it, the free degrees of freedom's, and the share of clumps whose frame is off
+    the normal (the figures of docs/methods.md, sections 9.2 and 9.9)."""
+    O.load(path)
+    safety = scene.find(GlobalStiffnessTimeStepper).timestepSafetyCoefficient
+    clumps = sum(1 for b in O.bodies if b.isClump)
+    free, tilt = free_step(safety)
+    return {"state": records.portable_path(Path(path)), "dt": float(O.dt), "safety": safety,
+            "axis_steps": axis_steps(safety), "free_dof_dt": free, "lamina_tilt_dt": tilt,
+            "frames_off_the_normal": frames_off_the_normal() / clumps if clumps else 0.0}
 
 
 def lattice(grain: str, safety: float | None, dt_update: int = 1) -> list[int]:
@@ -146,7 +212,10 @@ def tilts(grain: str, as_lamina: bool) -> dict:
 
 
 if __name__ == "__main__":
-    out = {}
+    if len(sys.argv) > 3 and sys.argv[2] == "--state":
+        records.write_json(sys.argv[1], state_steps(sys.argv[3]))
+        sys.exit(0)
+    out = {"frames": frames()}
     for g in GRAINS:
         a, b = tilts(g, False), tilts(g, True)
         out[g] = {"spin": spin(g, False), "before": spin(g, True), "step": step(g),

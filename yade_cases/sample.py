@@ -191,7 +191,8 @@ def insert(template: dict, d: float, centre, rotation, mat: int, density: float,
         st = O.bodies[pid].state
         if dim == 2 or template["name"] != "sphere":  # the template's mass and inertia, as a clump's
             st.mass = density * template["volume"] * scale
-            st.inertia = Vector3(*map(float, density * moments))
+            if dim == 3:  # in 2D: planar()
+                st.inertia = Vector3(*map(float, density * moments))
         checks = None
     else:
         mass = {"volume": template["volume"] * scale, "centroid": np.asarray(centre, float),

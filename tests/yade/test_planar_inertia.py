@@ -45,3 +45,10 @@ def test_the_lamina_tilts_would_have_set_the_two_sphere_clumps_step(check):
 def test_the_tilt_moments_are_never_integrated(check, grain):
     assert check[grain]["max_spin"] > 100  # the grains turn: rotation is under test
     assert check[grain]["tilts_equal"]  # positions and spins bit for bit with J/2 or J about the tilts
+
+
+def test_yade_frame_leaves_the_normal_for_clumps_on_one_line_only(check):
+    # the diagnosis of sample.planar: two equal principal moments in 3D leave YADE's frame free
+    shares = check["frames"]
+    assert all(shares[f"elongated{k}"] > 0.5 for k in range(1, 6))
+    assert shares["circular"] == shares["rhombus"] == shares["triangular"] == 0.0
