@@ -3,7 +3,7 @@ import sys
 
 from analysis import strength
 
-from .figures import label, main, plt
+from .figures import label, main, plt, run_styles
 from .runs import kind
 
 #: The scenes whose studies get this figure (scripts/figures, the workflow, the README).
@@ -22,12 +22,12 @@ def every(n: int, most: int = DATA_ROWS) -> list[int]:
 def build(study):
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
     rows = []
-    for r in study:
+    for r, style in zip(study, run_styles(study)):
         h = r["history"]
         biax = kind(r) == "biaxial"
         x, v = h["x"], strength.volume_column(h, kind(r))
-        a.plot(x, h["stress_ratio"], lw=1, label=label(r))
-        b.plot(x, v, lw=1)
+        a.plot(x, h["stress_ratio"], lw=1, label=label(r), **style)
+        b.plot(x, v, lw=1, **style)
         rows += [{"run": r["name"], "x": x[i], "stress_ratio": h["stress_ratio"][i], "volume": v[i]} for i in every(len(x))]
     a.set(xlabel="axial strain" if biax else "shear displacement / L",
           ylabel="(s1 - s3) / (s1 + s3)" if biax else "tau / sigma_n")

@@ -4,7 +4,7 @@ import sys
 import numpy as np
 
 from . import contacts, forces, snapshot
-from .figures import label, main, plt
+from .figures import label, main, plt, run_styles
 
 #: The scenes whose studies get this figure (scripts/figures, the workflow, the README).
 SCENES = ("biaxial", "periodic_biaxial", "direct_shear")
@@ -18,12 +18,12 @@ def nearest_snapshot(run, strain):
 def build(study):
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
     rows = []
-    for r in study:
+    for r, style in zip(study, run_styles(study)):
         for ax, when, strain in ((axes[0], "peak", r["summary"]["peak_at"]), (axes[1], "critical", r["analysis"]["strain"][-1])):
             d = snapshot.load(nearest_snapshot(r, strain))
             pdf = forces.pdf(contacts.merged(contacts.per_member(d))["fn"])
             ax.semilogy(pdf["x"], np.where(pdf["p"] > 0, pdf["p"], np.nan), lw=1,
-                        label=f"{label(r)} (beta {pdf['beta']:.2f})")
+                        label=f"{label(r)} (beta {pdf['beta']:.2f})", **style)
             rows += [{"run": r["name"], "state": when, "x": x, "pdf": p, "beta": pdf["beta"], "alpha": pdf["alpha"]}
                      for x, p in zip(pdf["x"], pdf["p"])]
     for ax, t in zip(axes, ("peak", "last snapshot (critical state)")):

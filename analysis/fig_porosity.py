@@ -4,7 +4,7 @@ the late window: where the two part, the walls' boundary layers make the differe
 import sys
 
 from . import study_summary
-from .figures import label, main, plt
+from .figures import label, main, plt, run_styles
 
 #: The scenes whose studies get this figure (scripts/figures, the workflow, the README).
 SCENES = ("biaxial", "periodic_biaxial")
@@ -13,14 +13,14 @@ SCENES = ("biaxial", "periodic_biaxial")
 def build(study):
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
     rows = []
-    for k, r in enumerate(study):
-        an, color = r["analysis"], f"C{k % 10}"
+    for k, (r, style) in enumerate(zip(study, run_styles(study))):
+        an = r["analysis"]
         window = r["analysis_summary"].get("window_used")
         drift = study_summary.drift(an["strain"], an["porosity_walls"], an["porosity_central"], window)
         slopes = (f" ({drift['porosity_walls_slope']:+.3f}, {drift['porosity_central_slope']:+.3f})"
                   if drift["porosity_walls_slope"] != "" else "")
-        a.plot(an["strain"], an["porosity_walls"], lw=1, color=color, label=label(r) + slopes)
-        b.plot(an["strain"], an["porosity_central"], lw=1, color=color)
+        a.plot(an["strain"], an["porosity_walls"], lw=1, label=label(r) + slopes, **style)
+        b.plot(an["strain"], an["porosity_central"], lw=1, **style)
         if window and k == 0:
             for ax in (a, b):
                 ax.axvspan(*window, color="0.9", zorder=0)

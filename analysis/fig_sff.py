@@ -5,7 +5,7 @@ import sys
 
 import numpy as np
 
-from .figures import label, main, plt
+from .figures import label, main, plt, run_styles
 from .study_summary import sff_errors
 
 #: The scenes whose studies get this figure (scripts/figures, the workflow, the README).
@@ -15,10 +15,10 @@ SCENES = ("biaxial", "periodic_biaxial", "direct_shear")
 def build(study):
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.4))
     rows = []
-    for r in study:
+    for r, style in zip(study, run_styles(study)):
         an = r["analysis"]
-        line, = a.plot(an["stress_ratio_contacts"], an["sff_exact"], "o", ms=3, label=label(r))
-        a.plot(an["stress_ratio_contacts"], an["sff_first_order"], "x", ms=3, color=line.get_color())
+        a.plot(an["stress_ratio_contacts"], an["sff_exact"], "o", ms=3, label=label(r), color=style["color"])
+        a.plot(an["stress_ratio_contacts"], an["sff_first_order"], "x", ms=3, color=style["color"])
         s = r["analysis_summary"]
         rows.append({"run": r["name"], "window": s.get("window_kind", "end"),  # the late window: critical or end
                      **{f"{k}_at_{'window' if w == 'late' else w}": v for (k, w), v in sff_errors(s).items()}})

@@ -7,7 +7,7 @@ import numpy as np
 from matplotlib.collections import LineCollection
 
 from . import contacts, snapshot
-from .figures import label, main, plt
+from .figures import label, main, plt, run_styles
 
 #: The scenes whose studies get this figure (scripts/figures, the workflow, the README).
 SCENES = ("biaxial", "periodic_biaxial", "direct_shear")
@@ -20,10 +20,10 @@ def build(study):
     top = fig.add_subplot(math.ceil(n / cols) + 1, 2, 1)
     top2 = fig.add_subplot(math.ceil(n / cols) + 1, 2, 2)
     rows = []
-    for k, r in enumerate(study):
+    for k, (r, style) in enumerate(zip(study, run_styles(study))):
         a = r["analysis"]
-        top.plot(a["strain"], a["strong_deviatoric_share"], lw=1, label=label(r))
-        top2.plot(a["strain"], a["strong_fraction"], lw=1)
+        top.plot(a["strain"], a["strong_deviatoric_share"], lw=1, label=label(r), **style)
+        top2.plot(a["strain"], a["strong_fraction"], lw=1, **style)
         rows += [{"run": r["name"], "strain": s, "strong_deviatoric_share": q, "strong_fraction": f}
                  for s, q, f in zip(a["strain"], a["strong_deviatoric_share"], a["strong_fraction"])]
         d = snapshot.load(snapshot.files(r["folder"])[-1])

@@ -157,6 +157,40 @@ def label(run: dict) -> str:
     return run["name"]
 
 
+#: Line styles of the runs within one (shape, stress) group, in turn (:func:`run_styles`).
+LINE_STYLES = ("-", "--", ":", "-.", (0, (5, 1)), (0, (3, 1, 1, 1, 1, 1)))
+
+
+def run_styles(study: list[dict]) -> list[dict]:
+    """The colour and line style of each run, as matplotlib keywords, in the study's order.
+
+    Parameters
+    ----------
+    study : list of dict
+        Runs as :func:`analysis.runs.load` gives them (``summary`` with ``shape`` and
+        ``confining_stress_pa``).
+
+    Returns
+    -------
+    list of dict
+        One ``{"color": ..., "linestyle": ...}`` per run. Each run takes its own colour of
+        matplotlib's cycle where the study is one (shape, stress) group or one run per group. Where
+        several groups hold several runs each (seeds), the runs of a group share one colour and
+        take :data:`LINE_STYLES` in turn, so that a figure of several shapes reads by shape. The
+        legend still names every run.
+    """
+    keys = [(r["summary"].get("shape"), r["summary"].get("confining_stress_pa")) for r in study]
+    groups = list(dict.fromkeys(keys))
+    if len(groups) in (1, len(study)):
+        return [{"color": f"C{k % 10}", "linestyle": "-"} for k in range(len(study))]
+    seen: dict = {}
+    out = []
+    for key in keys:
+        i = seen[key] = seen.get(key, -1) + 1
+        out.append({"color": f"C{groups.index(key) % 10}", "linestyle": LINE_STYLES[i % len(LINE_STYLES)]})
+    return out
+
+
 def shape_name(shape: str) -> str:
     """A shape as figures name it: a run's ``params.json`` shape without the template library's
     prefix (``seed2_rhombus`` -> ``rhombus``)."""

@@ -117,3 +117,26 @@ def test_the_curves_data_keeps_at_most_about_data_rows_a_run_and_its_last():
     got = fig_curves.every(11619)
     assert got[0] == 0 and got[-1] == 11618 and len(got) <= fig_curves.DATA_ROWS + 1
     assert fig_curves.every(0) == []
+
+
+def _runs(*cells):
+    return [{"name": f"{s}_{p}_seed{k}", "summary": {"shape": s, "confining_stress_pa": p}} for s, p, k in cells]
+
+
+def test_run_styles_colour_each_run_when_the_study_is_one_group_or_one_run_a_group():
+    six_seeds = figures.run_styles(_runs(*[("seed2_rhombus", 1.6e6, k) for k in range(1, 7)]))
+    assert [s["color"] for s in six_seeds] == [f"C{k}" for k in range(6)]
+    assert {s["linestyle"] for s in six_seeds} == {"-"}
+    one_each = figures.run_styles(_runs(("seed2_circular", 1e5, 1), ("seed2_circular", 2e5, 1), ("seed2_rhombus", 1e5, 1)))
+    assert [s["color"] for s in one_each] == ["C0", "C1", "C2"]
+
+
+def test_run_styles_colour_by_shape_and_stress_and_tell_seeds_by_line_style():
+    study = _runs(("seed2_circular", 1.6e6, 1), ("seed2_circular", 1.6e6, 2), ("seed2_elongated1", 1.6e6, 1),
+                  ("seed2_rhombus", 1.6e6, 1), ("seed2_rhombus", 1.6e6, 2), ("seed2_rhombus", 1.6e6, 3))
+    styles = figures.run_styles(study)
+    assert [s["color"] for s in styles] == ["C0", "C0", "C1", "C2", "C2", "C2"]
+    assert [s["linestyle"] for s in styles] == ["-", "--", "-", "-", "--", ":"]
+    # the same shape at two stresses is two groups
+    two = figures.run_styles(_runs(("seed2_circular", 1e5, 1), ("seed2_circular", 1e5, 2), ("seed2_circular", 2e5, 1)))
+    assert [s["color"] for s in two] == ["C0", "C0", "C1"]
