@@ -10,7 +10,7 @@ from shapes import records
 from shapes.characterize2d import index_table
 
 from . import headline
-from .figures import ANGLES, cell_errorbars, main, plt, shape_name
+from .figures import ANGLES, cell_errorbars, distinct_colours, main, plt, shape_name
 
 #: The scenes whose studies get this figure (scripts/figures, the workflow, the README).
 SCENES = ("biaxial", "periodic_biaxial")
@@ -58,7 +58,7 @@ def build(study):
             x = [c["index"][k] for c in mine]
             tag = f" {stress / 1e3:g} kPa" if len(stresses) > 1 else ""
             for which in ("peak", "critical", "end"):
-                drawn = cell_errorbars(ax, x, mine, which, color=f"C{j}" if len(stresses) > 1 else None,
+                drawn = cell_errorbars(ax, x, mine, which, color=distinct_colours(len(stresses))[j] if len(stresses) > 1 else None,
                                        label=ANGLES[which][0] + tag)
                 rows += [{"index": k, "index_value": d["x"], "confining_stress_pa": stress,
                           **{q: d[q] for q in ("angle", "mean", "half_width", "runs")}} for d in drawn]

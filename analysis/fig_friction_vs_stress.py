@@ -4,7 +4,7 @@ critical criterion, drawn hollow and never as critical."""
 import sys
 
 from . import headline
-from .figures import cell_errorbars, main, plt
+from .figures import cell_errorbars, distinct_colours, main, plt
 
 #: The scenes whose studies get this figure (scripts/figures, the workflow, the README).
 SCENES = ("biaxial", "periodic_biaxial", "direct_shear")
@@ -15,10 +15,9 @@ def build(study):
     shapes = sorted({c["shape"] for c in cells})
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
     rows = []
-    for k, shape in enumerate(shapes):
+    for shape, colour in zip(shapes, distinct_colours(len(shapes))):
         mine = [c for c in cells if c["shape"] == shape]
         kpa = [c["confining_stress_pa"] / 1e3 for c in mine]
-        colour = f"C{k % 10}"
         for ax, which in ((a, "peak"), (b, "critical"), (b, "end")):
             drawn = cell_errorbars(ax, kpa, mine, which, color=colour, line=True,
                                    label=shape if which != "end" else f"{shape} (end window)")

@@ -173,8 +173,8 @@ def run_styles(study: list[dict]) -> list[dict]:
     Returns
     -------
     list of dict
-        One ``{"color": ..., "linestyle": ...}`` per run. Each run takes its own colour of
-        matplotlib's cycle where the study is one (shape, stress) group or one run per group. Where
+        One ``{"color": ..., "linestyle": ...}`` per run. Each run takes its own colour
+        (:func:`distinct_colours`) where the study is one (shape, stress) group or one run per group. Where
         several groups hold several runs each (seeds), the runs of a group share one colour and
         take :data:`LINE_STYLES` in turn, so that a figure of several shapes reads by shape. The
         legend still names every run.
@@ -182,13 +182,31 @@ def run_styles(study: list[dict]) -> list[dict]:
     keys = [(r["summary"].get("shape"), r["summary"].get("confining_stress_pa")) for r in study]
     groups = list(dict.fromkeys(keys))
     if len(groups) in (1, len(study)):
-        return [{"color": f"C{k % 10}", "linestyle": "-"} for k in range(len(study))]
+        return [{"color": c, "linestyle": "-"} for c in distinct_colours(len(study))]
+    colours = distinct_colours(len(groups))
     seen: dict = {}
     out = []
     for key in keys:
         i = seen[key] = seen.get(key, -1) + 1
-        out.append({"color": f"C{groups.index(key) % 10}", "linestyle": LINE_STYLES[i % len(LINE_STYLES)]})
+        out.append({"color": colours[groups.index(key)], "linestyle": LINE_STYLES[i % len(LINE_STYLES)]})
     return out
+
+
+def distinct_colours(n: int) -> list:
+    """``n`` colours that differ from each other: matplotlib's cycle (``C0``-``C9``) up to 10, the
+    20 of ``tab20`` up to 20, and ``n`` evenly spaced samples of ``turbo`` beyond, so that no two
+    runs or groups of one figure ever share a colour by the cycle wrapping.
+
+    Returns
+    -------
+    list of length n
+        Matplotlib colours (names or RGBA tuples).
+    """
+    if n <= 10:
+        return [f"C{k}" for k in range(n)]
+    if n <= 20:
+        return [matplotlib.colormaps["tab20"](k) for k in range(n)]
+    return [matplotlib.colormaps["turbo"](x) for x in np.linspace(0.0, 1.0, n)]
 
 
 def shape_name(shape: str) -> str:

@@ -166,17 +166,18 @@ def figure(a: list[dict], b: list[dict], labels=("A", "B")):
     """Per cell (a row), each pair's stress ratio q/p and volumetric strain against the loading
     variable: scene A solid, B dashed, one colour per pair; the end of a run that met the
     critical criterion marked with a dot."""
-    from analysis.figures import plt  # matplotlib only where a figure is drawn
+    from analysis.figures import distinct_colours, plt  # matplotlib only where a figure is drawn
     cells = cells_of(a, b)
     fig, axes = plt.subplots(len(cells), 2, figsize=(11, 3.8 * len(cells)), squeeze=False)
     for row, ((shape, stress, n, _), ps) in zip(axes, cells.items()):
+        colours = distinct_colours(len(ps))
         for k, pair in enumerate(ps):
             for run, style, label in zip(pair, ("-", "--"), labels):
                 h = run["history"]
                 for ax, col in zip(row, ("stress_ratio", "eps_v")):
-                    ax.plot(h["x"], h[col], style, color=f"C{k % 10}", lw=0.8, label=f"{label} {run['name']}")
+                    ax.plot(h["x"], h[col], style, color=colours[k], lw=0.8, label=f"{label} {run['name']}")
                     if run["summary"].get("critical_reached"):
-                        ax.plot(h["x"][-1], h[col][-1], "o", color=f"C{k % 10}", ms=4)
+                        ax.plot(h["x"][-1], h[col][-1], "o", color=colours[k], ms=4)
         row[0].set(xlabel="axial strain", ylabel="q/p", title=f"{shape}, {stress / 1e3:g} kPa, {n} particles")
         row[1].set(xlabel="axial strain", ylabel="volumetric strain (compression > 0)",
                    title=f"{labels[0]} solid, {labels[1]} dashed; dot: critical criterion met")

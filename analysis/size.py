@@ -261,8 +261,9 @@ def markdown(results: dict) -> str:
 def figure(results: dict, dims: dict):
     """Each angle against N^(-1/d): the seeds' mean +- 95 % interval per size and the fitted line
     (``dims``: cell -> d)."""
-    from analysis.figures import plt  # matplotlib only where a figure is drawn
+    from analysis.figures import distinct_colours, plt  # matplotlib only where a figure is drawn
     fig, axes = plt.subplots(1, len(OUTPUTS), figsize=(5.5 * len(OUTPUTS), 4.2), squeeze=False)
+    colours = distinct_colours(len(results))
     for ax, o in zip(axes[0], OUTPUTS):
         for k, (key, res) in enumerate(results.items()):
             cells = [c for c in res[o]["cells"] if math.isfinite(c["mean"])]
@@ -270,13 +271,13 @@ def figure(results: dict, dims: dict):
                 continue
             x = np.array([c["particles"] ** (-1 / dims[key]) for c in cells])
             err = [c["half_width"] if math.isfinite(c["half_width"]) else 0.0 for c in cells]
-            ax.errorbar(x, [c["mean"] for c in cells], yerr=err, fmt="o", color=f"C{k % 10}", capsize=3,
+            ax.errorbar(x, [c["mean"] for c in cells], yerr=err, fmt="o", color=colours[k], capsize=3,
                         label=label(key).replace(" at ", " "))
             e = res[o]["extrapolation"]
             if math.isfinite(e["phi_inf"]):
                 xs = np.linspace(0, x.max(), 20)
-                ax.plot(xs, e["phi_inf"] + e["slope"] * xs, "--", color=f"C{k % 10}", lw=1)
-                ax.errorbar([0], [e["phi_inf"]], yerr=[e["phi_inf_half_width"]], fmt="D", color=f"C{k % 10}", capsize=3)
+                ax.plot(xs, e["phi_inf"] + e["slope"] * xs, "--", color=colours[k], lw=1)
+                ax.errorbar([0], [e["phi_inf"]], yerr=[e["phi_inf_half_width"]], fmt="D", color=colours[k], capsize=3)
         ax.set(xlabel="N^(-1/d) (d = 2: 1 / sqrt(N))", ylabel=f"{LABELS[o]} friction angle (deg)", xlim=(-0.002, None),
                title=LABELS[o])
         ax.legend(fontsize=7)

@@ -140,3 +140,15 @@ def test_run_styles_colour_by_shape_and_stress_and_tell_seeds_by_line_style():
     # the same shape at two stresses is two groups
     two = figures.run_styles(_runs(("seed2_circular", 1e5, 1), ("seed2_circular", 1e5, 2), ("seed2_circular", 2e5, 1)))
     assert [s["color"] for s in two] == ["C0", "C0", "C1"]
+
+
+def test_run_styles_never_repeat_a_colour_when_there_are_more_than_ten_groups():
+    # 12 runs of 12 (shape, stress) groups, then 24 groups of two seeds: the 10-colour cycle would
+    # give run 10 run 0's colour
+    twelve = figures.run_styles(_runs(*[(f"shape{k}", 1.6e6, 1) for k in range(12)]))
+    assert len({str(s["color"]) for s in twelve}) == 12
+    pairs = figures.run_styles(_runs(*[(f"shape{k}", 1.6e6, j) for k in range(24) for j in (1, 2)]))
+    colours = [str(s["color"]) for s in pairs]
+    assert len(set(colours)) == 24 and colours[0] == colours[1] != colours[2]
+    assert [s["linestyle"] for s in pairs[:4]] == ["-", "--", "-", "--"]
+    assert figures.distinct_colours(3) == ["C0", "C1", "C2"]
