@@ -47,6 +47,7 @@ def build(study):
             raise SystemExit(f"shape {shape!r} is not in {INDEXES}; this figure is for seed 2's shapes")
         c["index"] = idx[shape]
     stresses = sorted({c["confining_stress_pa"] for c in cells})
+    colours = distinct_colours(len(stresses)) if len(stresses) > 1 else [None]
     ncol = 3
     fig, axes = plt.subplots(math.ceil(len(chosen) / ncol), ncol, figsize=(12, 3.5 * math.ceil(len(chosen) / ncol)),
                              squeeze=False)
@@ -58,7 +59,7 @@ def build(study):
             x = [c["index"][k] for c in mine]
             tag = f" {stress / 1e3:g} kPa" if len(stresses) > 1 else ""
             for which in ("peak", "critical", "end"):
-                drawn = cell_errorbars(ax, x, mine, which, color=distinct_colours(len(stresses))[j] if len(stresses) > 1 else None,
+                drawn = cell_errorbars(ax, x, mine, which, color=colours[j],
                                        label=ANGLES[which][0] + tag)
                 rows += [{"index": k, "index_value": d["x"], "confining_stress_pa": stress,
                           **{q: d[q] for q in ("angle", "mean", "half_width", "runs")}} for d in drawn]

@@ -19,7 +19,7 @@ import math
 import numpy as np
 from scipy import stats
 
-__all__ = ["t_quantile", "half_width", "mean_interval", "paired_difference", "pm", "number"]
+__all__ = ["t_quantile", "half_width", "mean_interval", "prediction_interval", "paired_difference", "pm", "number"]
 
 
 def t_quantile(dof: float, level: float = 0.95) -> float:
@@ -121,6 +121,30 @@ def mean_interval(values, level: float = 0.95) -> dict:
     sd = float(np.std(v, ddof=1)) if n > 1 else math.nan
     h = half_width(sd, n, level) if n > 1 else math.inf
     return {"mean": mean, "sd": sd, "n": n, "half_width": h, "low": mean - h, "high": mean + h, "level": level}
+
+
+def prediction_interval(values, level: float = 0.95) -> dict:
+    """The range one more independent seed's value falls in at ``level``, from ``n`` seed values:
+    mean +- t(level, n - 1) * sd * sqrt(1 + 1/n). It judges a single run of another case (one
+    seed has no interval of its own) against a cell's seeds.
+
+    Parameters
+    ----------
+    values : (n,) array_like
+        One value per seed, any unit (non-finite ones left out).
+    level : float
+        Confidence level (default 95 %).
+
+    Returns
+    -------
+    dict
+        :func:`mean_interval`'s keys, with ``half_width``, ``low`` and ``high`` those of the
+        prediction (infinite when n < 2), in the values' unit.
+    """
+    out = mean_interval(values, level)
+    out["half_width"] = out["half_width"] * math.sqrt(out["n"] + 1)  # t sd / sqrt(n) -> t sd sqrt(1 + 1/n)
+    out["low"], out["high"] = out["mean"] - out["half_width"], out["mean"] + out["half_width"]
+    return out
 
 
 def paired_difference(a, b, level: float = 0.95) -> dict:

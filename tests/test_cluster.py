@@ -55,8 +55,12 @@ def test_the_paper_table_in_the_cell_is_an_entry_of_its_own_priced_by_its_own_ru
                                    f"templates, walls_vs_periodic's {len(calib_done)} collected lines for the rest")
     merged = {**calib, **{t: cost[t] for t in own}}
     assert cell["core_hours"] == pytest.approx(sum(chunks.estimate_seconds(ln, merged) for ln in todo) / 3600, abs=0.05)
-    other = next(ln for ln in todo if ln["templates"] not in own)  # none of its lines collected or carried
-    assert chunks.estimate_seconds(other, merged) == chunks.estimate_seconds(other, calib)
+    # a line whose template has collected (or carried) lines is priced by them, any other by the calibration
+    # (since 2026-12-25 every shape at 1.6 MPa has its own, so the first kind is never empty)
+    mine = [ln for ln in todo if ln["templates"] in own]
+    assert mine and all(chunks.estimate_seconds(ln, merged) == chunks.estimate_seconds(ln, cost) for ln in mine)
+    assert all(chunks.estimate_seconds(ln, merged) == chunks.estimate_seconds(ln, calib)
+               for ln in todo if ln["templates"] not in own)
     assert cell["command"] == ("sbatch --array="
                                + tables.line_ranges([ln["line"] for ln in todo])
                                + " scripts/slurm-array yade_cases/tables/seed2_paper.table yade_cases/periodic_biaxial.py")

@@ -53,3 +53,12 @@ def test_welch_half_width_closed_form_and_limits():
     assert iv.welch_half_width(1 / 3, 3, 4 / 3, 3) == pytest.approx(iv.t_quantile(50 / 17) * (5 / 3) ** 0.5, rel=1e-12)
     assert iv.welch_half_width(0.0, 3, 0.0, 4) == 0.0
     assert iv.welch_half_width(float("inf"), 1, 0.5, 3) == float("inf")
+
+
+def test_prediction_interval_of_three_seeds_in_closed_form():
+    # 1, 2, 3: mean 2, sd 1, t(0.975, 2) = 4.303; one more value: 2 +- 4.303 * sqrt(1 + 1/3)
+    p = intervals.prediction_interval([1.0, 2.0, 3.0])
+    assert p["mean"] == pytest.approx(2.0) and p["sd"] == pytest.approx(1.0) and p["n"] == 3
+    assert p["half_width"] == pytest.approx(4.303 * math.sqrt(4 / 3), abs=1e-3)
+    assert (p["low"], p["high"]) == pytest.approx((2 - p["half_width"], 2 + p["half_width"]))
+    assert math.isinf(intervals.prediction_interval([5.0])["half_width"])
